@@ -385,12 +385,14 @@ def test_velocity_limit_holds_between_commands_with_loop_delay(implementation: s
         previous = q
 
 
-def _delayed_approach(implementation: str, lead: int, delay: int = 2) -> np.ndarray:
+def _delayed_approach(implementation: str, follow: bool, delay: int = 2) -> np.ndarray:
     """Steps of a far approach in a loop where q_cur_in is the command of ``delay`` cycles
     ago (the sample system's high-gain loop has 2): the largest active-coordinate step of each
     command against the previous one, as a fraction of its velocity limit."""
     core = rd.RedundancySolutionCore(
-        period=DT, implementation=implementation, config=rd.CoreConfig(max_lead_cycles=lead)
+        period=DT,
+        implementation=implementation,
+        config=rd.CoreConfig() if follow else rd.CoreConfig(follow_window_s=0.0),
     )
     r = core.robot
     a = np.array(r.active)
@@ -415,8 +417,8 @@ def _delayed_approach(implementation: str, lead: int, delay: int = 2) -> np.ndar
 def test_a_loop_with_delay_moves_at_full_speed_without_alternating(implementation: str) -> None:
     """Solved from the latest command when q_cur_in is an older one: the approach runs at the
     velocity limit, every command a full step, as without delay."""
-    without_delay = _delayed_approach(implementation, lead=3, delay=0)
-    steps = _delayed_approach(implementation, lead=3)
+    without_delay = _delayed_approach(implementation, follow=True, delay=0)
+    steps = _delayed_approach(implementation, follow=True)
     assert np.all(steps <= 1 + 1e-9)
     far = slice(3, 16)  # the far part of the approach: at the joints' velocity limits
     np.testing.assert_allclose(without_delay[far], 1.0, atol=1e-6)
@@ -424,7 +426,7 @@ def test_a_loop_with_delay_moves_at_full_speed_without_alternating(implementatio
     # then the control-point speed clamp, as without delay
     np.testing.assert_allclose(steps[18:55], without_delay[18:55], atol=0.01)
     # solved from the 2-cycle-old measurement instead, the commands stall and race in turn
-    old = _delayed_approach(implementation, lead=0)
+    old = _delayed_approach(implementation, follow=False)
     assert np.all(old <= 1 + 1e-9)
     assert old[far].min() < 0.2 and old[far].max() > 0.999
     assert old[18:55].min() < 0.2

@@ -647,15 +647,18 @@ class _Session(_Report):
         """A step listener: the core's cycle into the timeline (phase starts into the log),
         the vehicle, range changes; stop when finished or failed."""
         from redundancy.apps.report.plots import LimitChange
+        from redundancy.model.ports import TimedDoubleSeq
+        from redundancy.rtc import ConnectorPolicy, InPort, connect
 
         planner, core, components = self.planner, self.core.core, self.system.components
-        simulator, state = self.simulator, self.core.state_out
-        seen = [state.write_count]
+        simulator = self.simulator
+        # every cycle of the core, also when it runs more than once in a step (jitter)
+        state = InPort("state_observer", TimedDoubleSeq, "run", ConnectorPolicy.fifo(256))
+        connect(self.core.state_out, state)
 
         def watch(now: float) -> None:
-            if state.write_count != seen[0] and state.last is not None:
-                seen[0] = state.write_count
-                for info in timeline.add(state.last.value.data):
+            for sample in state.read_all():
+                for info in timeline.add(sample.value.data):
                     if log is not None:
                         index = len(timeline.phases) - 1
                         payload = {"index": index, **dataclasses.asdict(info)}

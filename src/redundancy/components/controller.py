@@ -120,6 +120,7 @@ class SmartPalController(Component):
         self._q_cur_virtual: FloatArray | None = None
         self._q_cur_real: FloatArray | None = None
         self._last_time: float | None = None
+        self._time_stalled = False  # the last cycle saw no time pass (logged once)
         self._last_output: tuple[FloatArray, FloatArray, FloatArray] | None = None
         self.target_staleness = StaleWatch(
             (self.q_arm_ref_in,), self.logger, "holding the current joints"
@@ -204,10 +205,16 @@ class SmartPalController(Component):
         if self._last_time is not None:
             dt = self.period_s if self.period_s > 0.0 else now - self._last_time
             if not dt > 0.0:
-                self.logger.warning(
-                    "%s: time did not advance (dt = %g s): zero rates this cycle", self.name, dt
-                )
+                if not self._time_stalled:  # once per episode (a doubled cycle, a burst)
+                    self.logger.warning(
+                        "%s: time did not advance (dt = %g s): zero rates until it does",
+                        self.name,
+                        dt,
+                    )
+                self._time_stalled = True
                 dt = None
+            else:
+                self._time_stalled = False
         self._last_time = now
         output = core.command(target, dt)
         result = (output.q, output.dq, output.ddq)

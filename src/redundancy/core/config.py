@@ -28,11 +28,14 @@ class CoreConfig:
       slower than the robot's limits).
     * ``max_iterations``: solves per cycle for limit handling (one Newton step per cycle; the
       closed loop converges over successive cycles).
-    * ``max_lead_cycles``: the longest loop delay, in cycles beyond the first, that the core
-      recognises: when ``q_cur_in`` equals (within ``lead_match_tolerance``, port units) one of
-      the commands of the last ``max_lead_cycles + 1`` cycles other than the latest, the robot
-      follows the commands with a delay and the cycle is solved from the latest command
-      instead (``docs/algorithms.md``, "Loops with delay"); 0 always solves from ``q_cur_in``.
+    * ``follow_window_s`` [s], ``follow_position_tolerance`` [m], ``follow_angle_tolerance``
+      [rad]: reference continuity (``docs/algorithms.md`` §1.1). When every active coordinate of
+      ``q_cur_in`` lies within the range the commands of the last ``follow_window_s`` span in
+      that coordinate (at least one command back), widened by the tolerance of its kind, the
+      robot follows the commands — late, with a delay that changes, with repeated or skipped
+      samples — and the cycle is solved from the latest command; otherwise from ``q_cur_in``.
+      ``follow_window_s = 0`` always solves from ``q_cur_in``. ``lead_match_tolerance`` (port
+      units): ``q_cur_in`` within it of the latest command is that command.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
@@ -47,6 +50,8 @@ class CoreConfig:
     max_angular_speed: float = 1.0
     velocity_scale: float = 1.0
     max_iterations: int = 8
-    max_lead_cycles: int = 3
+    follow_window_s: float = 0.1
+    follow_position_tolerance: float = 1e-3
+    follow_angle_tolerance: float = math.radians(0.2)
     lead_match_tolerance: float = 1e-6
     swivel_fade: tuple[float, float, float, float] = (0.02, 0.1, 0.004, 0.02)

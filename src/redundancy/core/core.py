@@ -31,7 +31,7 @@ from ..model.ports import (
 from ..solver import StepProblem, SwivelLimit, solve_step
 from .compiled import packed_cycle, packed_values
 from .config import CoreConfig
-from .lead import lead_base, remember
+from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_FOLLOW, ELBOW_HOLD, CyclePlan, make_plan
 from .types import (
     IDL_FIELDS,
@@ -128,13 +128,28 @@ class RedundancySolutionCore:
         lower, upper, velocity = r.active_limits
         self._model_lower, self._model_upper = lower, upper
         self._velocity = velocity * self.config.velocity_scale
-        lead = max(0, int(self.config.max_lead_cycles))
-        self._history = np.zeros((lead + 1, self._n))  # recent commands, active coordinates
+        window = self.config.follow_window_s
+        if not (math.isfinite(window) and window >= 0):
+            raise ValueError(f"follow_window_s must be ≥ 0 seconds, got {window!r}")
+        # the stored commands: the latest one and those of the window behind it
+        rows = 1 + max(1, math.ceil(window / self.period - 1e-9)) if window > 0 else 1
+        self._follow = window > 0
+        self._history = np.zeros((rows, self._n))  # recent commands, active coordinates
         self._history_state = np.zeros(2, dtype=np.int64)  # next row, rows filled
         self._active_slots = np.ascontiguousarray(self._active, dtype=np.int64)
-        self._base = np.zeros(self.robot.n_slots)  # the configuration solved from (delay)
-        self._lag = 0  # commands between the latest one and q_cur_in (0: no delay seen)
-        self._values: tuple[np.ndarray, np.ndarray] | None = None  # at the latest base
+        self._follow_slack = np.array([  # the envelope's widening, port units
+            (
+                self.config.follow_position_tolerance
+                if r.slots[k].unit == "mm"
+                else self.config.follow_angle_tolerance
+            )
+            / r.slots[k].to_si
+            for k in r.active
+        ])  # fmt: skip
+        self._base = np.zeros(self.robot.n_slots)  # the configuration solved from (following)
+        self._relation = DIRECT  # how q_cur_in relates to the recent commands (.lead)
+        # the previous cycle's base and the values reported at it (see _as_measured)
+        self._values: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._weights = np.ones(self._n)
         for name, w in self.config.weights.items():
             if not (math.isfinite(w) and w > 0):
@@ -490,33 +505,54 @@ class RedundancySolutionCore:
         return out
 
     def _linearisation_base(self, measured: np.ndarray) -> np.ndarray:
-        """The configuration (port units) this cycle is solved from: ``measured`` (``q_cur_in``),
-        or, in a loop with delay, the latest command.
+        """The configuration (port units) this cycle is solved from: ``measured`` (``q_cur_in``)
+        or, when the robot follows the commands, the latest command (reference continuity).
 
-        With a delay of d cycles a robot that follows its commands reports, in ``q_cur_in``, the
-        command of d cycles ago. Solving from it would redo the steps still on their way, with
-        the velocity limits and the swivel-angle limits counted from an old state: the
-        interleaved commands of even and odd cycles then form two chains that drift apart, one
-        racing ahead while the other stalls. So when the active coordinates of ``measured`` equal
-        (within ``lead_match_tolerance``) those of one of the commands of cycles k−2 …
-        k−1−``max_lead_cycles``, the robot is taken to be following, and the active coordinates
-        are those of the latest command (the others — pass-through neck, dummies — are always
-        the measured ones). Otherwise — no delay (``q_cur_in`` is the latest command), a robot
-        that tracks with an error, or one that stopped following — the measurement is used, as
-        without delay."""
-        self._lag = lead_base(
+        A robot that follows its commands reports, in ``q_cur_in``, one of the recent commands
+        or a point between them: the command of d cycles ago in a loop with d cycles of delay,
+        and, on a loaded machine, samples that arrive late, twice or not at all, so that d
+        changes from cycle to cycle. Solving from such a measurement would redo the steps still
+        on their way, with the velocity and elbow limits counted from an old state: commands of
+        different cycles form chains that drift apart, one racing while another stalls, and the
+        command jumps whenever d changes — a held hand then drifts. So as long as every active
+        coordinate of ``measured`` lies within the range the commands of the last
+        ``follow_window_s`` span in that coordinate (widened by ``follow_position_tolerance`` /
+        ``follow_angle_tolerance``), the cycle continues from the latest command (its active
+        coordinates; the pass-through neck and the dummies are always the measured ones). Only a
+        measurement outside that envelope — a robot that is blocked, pushed, restarted or
+        stopped following — is used to correct the reference: the cycle is solved from it, the
+        velocity limits still counted against the previous command. ``measured`` equal to the
+        latest command (no delay) is used as it is."""
+        if not self._follow:
+            self._relation = DIRECT
+            return measured
+        self._relation = follow_base(
             measured,
             self._history,
             self._history_state,
             self._active_slots,
             self.config.lead_match_tolerance,
+            self._follow_slack,
             self._base,
         )
-        return self._base if self._lag else measured
+        return self._base if self._relation == FOLLOWING else measured
+
+    @property
+    def following(self) -> bool:
+        """Whether the last cycle was solved from the latest command because ``q_cur_in`` was
+        an older one or between recent ones (reference continuity, see ``docs/algorithms.md``
+        §1.1)."""
+        return self._relation == FOLLOWING
+
+    @property
+    def departed(self) -> bool:
+        """Whether the last cycle's ``q_cur_in`` lay outside the range of the recent commands
+        (a robot that is blocked, pushed or restarted), so that the cycle was solved from it."""
+        return self._relation == DEPARTED
 
     def _remember(self, out: CycleOutput) -> None:
-        """Keep the active coordinates of the command the robot receives (the last
-        ``max_lead_cycles + 1``)."""
+        """Keep the active coordinates of the command the robot receives (those of the last
+        ``follow_window_s``)."""
         if out.q_ref_out is not None:
             remember(out.q_ref_out, self._history, self._history_state, self._active_slots)
 
@@ -528,16 +564,17 @@ class RedundancySolutionCore:
             self._values = None
             return out
         if base is measured:
-            self._values = None  # kept only while the loop runs with a delay
+            self._values = None  # kept only while the cycles are solved from the command
             return out
-        # in a steady delay of one command (the sample system's) the received configuration is
-        # the previous cycle's base, whose values were kept (O and offsets unchanged: a change
-        # drops them)
-        if self._lag == 1 and self._values is not None:
-            xyzr, redun = self._values[0].copy(), self._values[1].copy()
+        # in a steady delay the received configuration is often the previous cycle's base,
+        # whose values were kept (O and offsets unchanged: a change drops them)
+        kept = self._values
+        if kept is not None and np.array_equal(kept[0], measured):
+            xyzr, redun = kept[1].copy(), kept[2].copy()
         else:
             xyzr, redun = self._values_at(measured)
-        self._values = (out.xyzR_out.copy(), out.redun_cur_out.copy())  # the caller may edit out
+        # the caller may edit out
+        self._values = (base.copy(), out.xyzR_out.copy(), out.redun_cur_out.copy())
         return CycleOutput(out.q_ref_out, xyzr, redun, out.status_out, None)
 
     def _values_at(self, q_port: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

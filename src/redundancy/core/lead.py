@@ -1,9 +1,8 @@
-"""Compiled helpers of the loop-delay rule (``RedundancySolutionCore._linearisation_base``).
+"""Compiled helpers of reference continuity (``RedundancySolutionCore._linearisation_base``).
 
 The core keeps the active coordinates of its last commands in a ring buffer ``history``
 (rows, oldest overwritten first) with ``state = [next row, rows filled]``. These two kernels
-are called once per cycle each; in a loop without delay the first returns after one pass over
-the active coordinates.
+are called once per cycle each: one pass over the stored commands and the active coordinates.
 """
 
 from __future__ import annotations
@@ -13,44 +12,59 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 
-__all__ = ["lead_base", "remember"]
+__all__ = ["DEPARTED", "DIRECT", "FOLLOWING", "follow_base", "remember"]
+
+DIRECT = 0
+"""``q_cur_in`` is the latest command itself (or there is none yet): solve from it."""
+FOLLOWING = 1
+"""The robot follows the commands (late, with a delay that may change, or repeated samples):
+solve from the latest command."""
+DEPARTED = 2
+"""The robot is off the recent commands (blocked, pushed, restarted): solve from ``q_cur_in``."""
 
 
 @njit(cache=True)
-def _matches(measured: np.ndarray, row: np.ndarray, active: np.ndarray, tol: float) -> bool:
-    for i in range(active.shape[0]):  # noqa: SIM110 - a plain loop compiles to a plain loop
-        if not abs(measured[active[i]] - row[i]) <= tol:  # NaN never matches
-            return False
-    return True
-
-
-@njit(cache=True)
-def lead_base(
+def follow_base(
     measured: np.ndarray,
     history: np.ndarray,
     state: np.ndarray,
     active: np.ndarray,
-    tol: float,
+    exact: float,
+    slack: np.ndarray,
     base: np.ndarray,
 ) -> int:
-    """How many commands before the latest one in ``history`` the one is that ``measured``
-    (port units, every slot) equals on the ``active`` slots within ``tol`` (0: none, or the
-    latest itself); when it is one, ``base`` is filled with ``measured`` whose active slots
-    are the latest command's."""
+    """How ``measured`` (port units, every slot) relates to the stored commands, on the
+    ``active`` slots: :data:`DIRECT` when it equals the latest command within ``exact`` (or
+    nothing is stored); :data:`FOLLOWING` when every active coordinate lies within the range
+    the stored commands span in that coordinate, widened by ``slack`` (port units, one per
+    active coordinate) — then ``base`` is filled with ``measured`` whose active slots are the
+    latest command's; :data:`DEPARTED` otherwise. NaN is never inside."""
     size = history.shape[0]
     count = state[1]
-    if count < 2 or size < 2:
-        return 0
+    if count < 1:
+        return DIRECT
     latest = (state[0] - 1) % size
-    if _matches(measured, history[latest], active, tol):
-        return 0  # no delay
-    for back in range(1, count):
-        if _matches(measured, history[(latest - back) % size], active, tol):
-            base[:] = measured
-            for i in range(active.shape[0]):
-                base[active[i]] = history[latest, i]
-            return back
-    return 0
+    equal = True
+    for i in range(active.shape[0]):
+        if not abs(measured[active[i]] - history[latest, i]) <= exact:
+            equal = False
+            break
+    if equal:
+        return DIRECT
+    for i in range(active.shape[0]):
+        value = measured[active[i]]
+        lo = history[latest, i]
+        hi = lo
+        for back in range(1, count):
+            v = history[(latest - back) % size, i]
+            lo = min(lo, v)
+            hi = max(hi, v)
+        if not (lo - slack[i] <= value <= hi + slack[i]):
+            return DEPARTED
+    base[:] = measured
+    for i in range(active.shape[0]):
+        base[active[i]] = history[latest, i]
+    return FOLLOWING
 
 
 @njit(cache=True)

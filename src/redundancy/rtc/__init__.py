@@ -12,6 +12,8 @@
 * :mod:`~redundancy.rtc.system_file`, :mod:`~redundancy.rtc.system` — the YAML system file
   and the :class:`System` built from it.
 * :mod:`~redundancy.rtc.execution` — stepped (simulated time) and real-time contexts.
+* :mod:`~redundancy.rtc.jitter` — a seeded model of late, skipped, doubled and overrunning
+  cycles, injected into either context.
 
 All times are seconds. See ``docs/rtc.md``.
 """
@@ -33,6 +35,7 @@ from redundancy.rtc.execution import (
     RealTimeExecutionContext,
     SteppedExecutionContext,
 )
+from redundancy.rtc.jitter import CycleSchedule, JitterModel
 from redundancy.rtc.parameters import Parameter
 from redundancy.rtc.ports import NEWEST, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.registry import ComponentRegistry, default_registry, register_component
@@ -58,10 +61,12 @@ __all__ = [
     "ComponentState",
     "Connector",
     "ConnectorPolicy",
+    "CycleSchedule",
     "ErrorRecord",
     "ExecutionContext",
     "InPort",
     "InProcessTransport",
+    "JitterModel",
     "LifecycleError",
     "LiveClock",
     "OutPort",

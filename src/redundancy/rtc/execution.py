@@ -12,6 +12,10 @@ with that ``now``, then the clock shows the time of the next step.
   that end after the next one should have started).
 
 A component in ERROR gets ``on_error(now)`` instead of ``on_execute(now)``; the others go on.
+
+Both contexts take a seeded :class:`~redundancy.rtc.jitter.JitterModel`
+(:meth:`ExecutionContext.set_jitter`): late, skipped, doubled and overrunning cycles of chosen
+components, for tests and benchmarks of a system under load.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from collections.abc import Callable, Sequence
 
 from redundancy.rtc.clock import Clock
 from redundancy.rtc.component import Component, ComponentState
+from redundancy.rtc.jitter import CycleSchedule, JitterModel
 
 logger = logging.getLogger("redundancy.rtc.execution")
 
@@ -56,6 +61,26 @@ class ExecutionContext:
         """Steps executed so far."""
         self._listeners: list[StepListener] = []
         self._stop_requested = False
+        self.jitter: JitterModel | None = None
+        """The injected jitter (:meth:`set_jitter`), None: every cycle on time."""
+        self._schedules: list[CycleSchedule | None] = [None] * len(self.components)
+
+    def set_jitter(self, model: JitterModel | None) -> None:
+        """Inject ``model``'s late, skipped, doubled and overrunning cycles from the next step
+        on (each component that it applies to gets its own seeded schedule); None: none."""
+        self.jitter = model
+        self._schedules = [
+            model.schedule(c.name) if model is not None and model.applies_to(c.name) else None
+            for c in self.components
+        ]
+
+    def jitter_counts(self) -> dict[str, dict[str, int]]:
+        """The injected events so far, by component (empty without jitter)."""
+        return {
+            c.name: dict(s.counts)
+            for c, s in zip(self.components, self._schedules, strict=True)
+            if s is not None
+        }
 
     @property
     def now(self) -> float:
@@ -98,8 +123,14 @@ class ExecutionContext:
         """Execute one step: every component once, in order, at the step's time."""
         now = self.time_of_step(self.steps)
         self.clock.now = now
-        for component in self.components:
-            component.execute(now)
+        for component, schedule in zip(self.components, self._schedules, strict=True):
+            if schedule is None:
+                component.execute(now)
+                continue
+            for due in schedule.runs(self.steps):  # a jittered cycle runs at its due time
+                self.clock.now = self.time_of_step(due)
+                component.execute(self.clock.now)
+            self.clock.now = now
         self.steps += 1
         for listener in self._listeners:
             listener(now)
