@@ -313,3 +313,44 @@ def test_the_timeline_assigns_cycles_to_phases_by_the_calls_served() -> None:
     assert data.phase[0] == -1 and data.phase[-1] == len(calls) - 1
     assert timeline.phase_end_s(1) == pytest.approx(starts[1] + plan.phases[1].duration_s)
     assert len(timeline.run_data(until_s=starts[2]).time) == round(starts[2] / 0.01)
+
+
+# ------------------------------------------------------------------------------ under jitter
+ISSUE_JITTER = "late=0.1:1-3,skip=0.02,double=0.02,seed=1"
+"""10 % of every component's cycles late by 1–3 periods (then caught up), 2 % lost, 2 % twice."""
+
+
+@pytest.mark.parametrize(
+    "spec", [ISSUE_JITTER, "late=0.1:1-3,skip=0.02,double=0.02,overrun=0.01:1-5,seed=2"]
+)
+def test_the_default_scenario_passes_under_injected_jitter(spec: str) -> None:
+    """Late, lost, doubled (and overrunning) cycles of every component, seeded: every phase
+    passes with the spec's tolerances, every core cycle is in the timeline (no velocity limit
+    broken between two commands), and the summary counts what was injected."""
+    from redundancy.rtc import JitterModel
+
+    result = run.run_scenario(
+        run.RunOptions(
+            "default",
+            out=None,
+            video=False,
+            progress=False,
+            log=False,
+            plots=False,
+            jitter=JitterModel.parse(spec),
+        ),
+        lambda line: None,
+    )
+    assert result.status == 0
+    assert len(result.phases) == 14
+    failed = {p.name: p.failures for p in result.phases if not p.passed}
+    assert not failed
+    for phase in result.phases:
+        assert phase.limit_violations == 0
+        if phase.max_hold_drift_mm is not None:
+            assert phase.max_hold_drift_mm <= 0.5
+    jitter = result.summary["jitter"]
+    assert jitter["model"] == JitterModel.parse(spec).to_text()
+    events = jitter["events"]["RedundancySolutionCore"]
+    steps = result.summary["steps"]
+    assert events["late"] > 0.05 * steps and events["skip"] > 0 and events["double"] > 0

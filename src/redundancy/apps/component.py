@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import logging
 import math
 import os
@@ -46,6 +47,7 @@ if TYPE_CHECKING:
         SystemDescription,
     )
     from redundancy.rtc.dds import DdsTransport
+    from redundancy.rtc.jitter import JitterModel
 
 __all__ = [
     "DEFAULT_IMPORTS",
@@ -189,6 +191,15 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="with --align: step at F·period into each period instead (0 ≤ F < 1)",
     )
     parser.add_argument(
+        "--jitter",
+        type=jitter_model,
+        default=None,
+        metavar="SPEC",
+        help="inject seeded late, skipped, doubled and overrunning cycles (tests, benchmarks): "
+        "e.g. 'late=0.1:1-3,skip=0.02,double=0.02,overrun=0.01:1-5,seed=7' (rates per "
+        "cycle, ranges in periods; see redundancy.rtc.jitter)",
+    )
+    parser.add_argument(
         "--import",
         dest="imports",
         action="append",
@@ -264,6 +275,16 @@ def _load_setup(spec: str) -> Callable[[Component], object]:
         raise ValueError(f"{spec!r} is not a function")
     setup: Callable[[Component], object] = function
     return setup
+
+
+def jitter_model(text: str) -> JitterModel:
+    """``--jitter``: a :class:`~redundancy.rtc.jitter.JitterModel` text."""
+    from redundancy.rtc.jitter import JitterModel
+
+    try:
+        return JitterModel.parse(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def _fraction(text: str) -> float:
@@ -404,6 +425,9 @@ def _serve(
             system.clock.now = time.time() - args.epoch
         announcer.update()
         context = execution_context(system, "realtime", period)
+        if args.jitter is not None:
+            context.set_jitter(args.jitter)
+            log.info("injected jitter: %s", args.jitter.describe())
         context.add_step_listener(announcer.update)
         if args.exit_with_parent:
             _watch_parent(context, period, stopping)
@@ -443,6 +467,9 @@ def _serve(
     steps = context.steps if context is not None else 0
     why = f"on {stopping[0]}" if stopping else "after its duration"
     log.info("stopped %s: %d steps, %d overruns (worst %.3f ms)", why, steps, overruns, worst * 1e3)
+    if context is not None and context.jitter is not None:
+        injected = context.jitter_counts().get(component.name, {})
+        log.info("injected jitter events: %s", json.dumps(injected))
     if component.state is ComponentState.ERROR:
         error = component.last_error
         log.error("%s ended in ERROR: %s", component.name, error.message if error else "?")

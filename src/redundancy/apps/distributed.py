@@ -31,7 +31,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
@@ -87,6 +87,7 @@ def component_command(
     epoch: float | None = None,
     align: bool = False,
     slot: float | None = None,
+    jitter: str | None = None,
     service_timeout_s: float | None = None,
     imports: Sequence[str] = (),
     setup: str | None = None,
@@ -112,6 +113,8 @@ def component_command(
             command.append("--align")
             if slot is not None:
                 command += ["--slot", repr(float(slot))]
+    if jitter is not None:
+        command += ["--jitter", jitter]
     if service_timeout_s is not None:
         command += ["--timeout", repr(float(service_timeout_s))]
     for key, value in (params or {}).items():
@@ -149,6 +152,7 @@ def launch(
     epoch: float | None = None,
     align: bool = False,
     slots: Mapping[str, float] | None = None,
+    jitter: str | None = None,
     service_timeout_s: float | None = None,
     imports: Sequence[str] = (),
     setup: Mapping[str, str] | None = None,
@@ -178,6 +182,8 @@ def launch(
             later keeps the time base of the others.
         align: pass ``--align`` (with an epoch): the processes step in turn, in the file's
             execution order, each in its slot of the period.
+        jitter: a :class:`~redundancy.rtc.jitter.JitterModel` text (``--jitter``) for every
+            process (each component draws its own stream of the seed).
         slots: with ``align``, the slot of some components (``--slot``: a fraction of the
             period) instead of the uniform one.
         service_timeout_s: service-call time-out of every process.
@@ -232,6 +238,7 @@ def launch(
                 epoch=epoch,
                 align=align,
                 slot=(slots or {}).get(name),
+                jitter=jitter,
                 service_timeout_s=service_timeout_s,
                 imports=imports,
                 setup=(setup or {}).get(name),
@@ -331,20 +338,24 @@ def warm_up(component: Any) -> None:
 class ProcessStats:
     """What a ``redundancy component`` process reported when it stopped (its log's last
     line): ``steps``, ``overruns`` (steps that ended after the next one should have started)
-    and ``worst_overrun_ms``."""
+    and ``worst_overrun_ms``; ``injected``: the events of ``--jitter`` by kind (empty
+    without it)."""
 
     steps: int
     overruns: int
     worst_overrun_ms: float
+    injected: dict[str, int] = field(default_factory=dict)
 
 
 def process_stats(log_dir: str | Path, names: Iterable[str]) -> dict[str, ProcessStats]:
     """The closing figures of each process whose ``log_dir/NAME.log`` has them (the last
     ``stopped …: N steps, M overruns (worst X ms)`` line; a restarted component's log holds
     the last process's)."""
+    import json
     import re
 
     pattern = re.compile(r"stopped .*: (\d+) steps, (\d+) overruns \(worst ([0-9.]+) ms\)")
+    jitter = re.compile(r"injected jitter events: (\{.*\})")
     found: dict[str, ProcessStats] = {}
     for name in names:
         try:
@@ -354,7 +365,9 @@ def process_stats(log_dir: str | Path, names: Iterable[str]) -> dict[str, Proces
         matches = pattern.findall(text)
         if matches:
             steps, overruns, worst = matches[-1]
-            found[name] = ProcessStats(int(steps), int(overruns), float(worst))
+            events = jitter.findall(text)
+            injected = {str(k): int(v) for k, v in json.loads(events[-1]).items()} if events else {}
+            found[name] = ProcessStats(int(steps), int(overruns), float(worst), injected)
     return found
 
 

@@ -45,6 +45,7 @@ if TYPE_CHECKING:
     from redundancy.components.planner import Planner
     from redundancy.components.simulator import SimulatorComponent
     from redundancy.rtc import Component, ExecutionContext, System, SystemDescription
+    from redundancy.rtc.jitter import JitterModel
 
 __all__ = [
     "DESCRIPTION",
@@ -111,6 +112,9 @@ class RunOptions:
             (benchmarks and tests: extra step listeners, instrumentation; in-process only).
         distributed: every component in its own process over DDS (``--distributed``).
         namespace: the DDS namespace of a distributed run (default: a new one per run).
+        jitter: seeded late, skipped, doubled and overrunning cycles injected into every
+            component (in-process: the execution context; distributed: each process's), for
+            tests and benchmarks of the system under load; ``None``: none.
         supervise: called after every poll of a distributed run with the
             :class:`~redundancy.apps.run_distributed.DistributedRun` (tests: kill and restart
             processes, watch the ports).
@@ -130,6 +134,7 @@ class RunOptions:
     distributed: bool = False
     namespace: str | None = None
     supervise: Callable[[DistributedRun], None] | None = None
+    jitter: JitterModel | None = None
 
 
 @dataclass
@@ -210,6 +215,22 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="with --distributed: the DDS namespace (default: a new one per run, printed); "
         "'redundancy view --distributed --namespace NS' attaches to it",
     )
+    parser.add_argument(
+        "--jitter",
+        type=jitter_model,
+        default=None,
+        metavar="SPEC",
+        help="inject seeded late, skipped, doubled and overrunning cycles into every "
+        "component (a loaded machine on purpose), e.g. "
+        "'late=0.1:1-3,skip=0.02,double=0.02,seed=1'; the summary counts them",
+    )
+
+
+def jitter_model(text: str) -> JitterModel:
+    """``--jitter``: a :class:`~redundancy.rtc.jitter.JitterModel` text."""
+    from redundancy.apps.component import jitter_model as parse
+
+    return parse(text)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -229,6 +250,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         distributed=args.distributed,
         namespace=args.namespace,
+        jitter=args.jitter,
     )
     if args.namespace is not None:
         if not args.distributed:
@@ -286,6 +308,15 @@ def _run_distributed(
     except (LaunchError, DdsUnavailable) as error:
         echo(f"redundancy run --distributed: {error}")
         return RunResult({}, [], 1)
+
+
+def jitter_summary(
+    model: JitterModel | None, events: Mapping[str, Mapping[str, int]]
+) -> dict[str, Any] | None:
+    """``summary.json``'s ``jitter``: the injected model and its events by component."""
+    if model is None:
+        return None
+    return {"model": model.to_text(), "events": {k: dict(v) for k, v in events.items()}}
 
 
 class SystemMismatchError(RuntimeError):
@@ -562,6 +593,7 @@ class _Session(_Report):
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
         context = self.system.stepped(self.period_s)
+        context.set_jitter(options.jitter)
         plan = self.planner.plan
         assert plan is not None, "the planner compiles its scenario in on_initialize"
         timeline = Timeline(self.core.state_layout, plan.phases)
@@ -618,6 +650,7 @@ class _Session(_Report):
             stale_cycles=int((timeline.column("stale") != 0).sum()),
             log=log,
             video=video,
+            extra={"jitter": jitter_summary(options.jitter, context.jitter_counts())},
         )
         self._write(summary, data, results, limit_changes, _vehicle_array(vehicle))
         rejected = [

@@ -58,6 +58,7 @@ from redundancy.apps.run import (
     SystemMismatchError,
     _Report,
     initial_state,
+    jitter_summary,
     layouts_by_type,
     progress_bar,
     show_progress,
@@ -276,6 +277,7 @@ class DistributedSession(_Report):
             "log_dir": log_dir,
             "align": True,
             "slots": {self.names[kind]: fraction for kind, fraction in SAMPLE_SLOTS.items()},
+            "jitter": options.jitter.to_text() if options.jitter is not None else None,
         }
         total_s = float(self.scenario.total_duration_s)
         bar = progress_bar(options, self.scenario.name, total_s)
@@ -442,6 +444,10 @@ class DistributedSession(_Report):
                 "namespace": self.namespace,
                 "restarts": list(session.restarts),
                 "process_stats": {name: dataclasses.asdict(s) for name, s in stats.items()},
+                "overruns": sum(s.overruns for s in stats.values()),
+                "jitter": jitter_summary(
+                    self.options.jitter, {name: s.injected for name, s in stats.items()}
+                ),
                 "process_logs": str(log_dir),
             },
         )

@@ -104,6 +104,16 @@ class JitterModel:
                 )
         return cls(**values)  # type: ignore[arg-type]
 
+    def to_text(self) -> str:
+        """The command-line text of this model (:meth:`parse` reads it back)."""
+        lo, hi = self.late_periods
+        olo, ohi = self.overrun_periods
+        text = (
+            f"late={self.late!r}:{lo}-{hi},skip={self.skip!r},double={self.double!r},"
+            f"overrun={self.overrun!r}:{olo}-{ohi},seed={self.seed}"
+        )
+        return text + (f",only={'+'.join(sorted(self.only))}" if self.only is not None else "")
+
     def applies_to(self, name: str) -> bool:
         """Whether component ``name`` jitters."""
         return self.only is None or name in self.only
@@ -135,8 +145,9 @@ class CycleSchedule:
     """Which cycles of one component run at each step (see the module documentation).
 
     Attributes:
-        counts: how many cycles met each event so far (``late``, ``skip``, ``double``,
-            ``overrun``, ``lost``: cycles lost to an overrun).
+        counts: how many cycles met each event so far (``on_time``, ``late``, ``skip``,
+            ``double``, ``overrun``; ``lost``: cycles lost to an overrun, ``caught_up``: cycles
+            that fell due while a late one waited and ran in its burst).
     """
 
     def __init__(self, model: JitterModel, rng: np.random.Generator) -> None:
@@ -147,7 +158,9 @@ class CycleSchedule:
         self._busy_until = -1
         m = model
         self._edges = np.cumsum([m.late, m.skip, m.double, m.overrun])
-        self.counts = {"late": 0, "skip": 0, "double": 0, "overrun": 0, "lost": 0}
+        self.counts = dict.fromkeys(
+            ("on_time", "late", "skip", "double", "overrun", "lost", "caught_up"), 0
+        )
 
     def runs(self, k: int) -> list[int]:
         """The due steps of the cycles to run at step ``k`` (called once per step, in order):
@@ -157,9 +170,11 @@ class CycleSchedule:
             return []
         self._pending.append(k)
         if k < self._wait_until:
+            self.counts["caught_up"] += 1
             return []
         if self._wait_until >= 0:  # the late cycle and the ones it held up
             self._wait_until = -1
+            self.counts["caught_up"] += 1
             burst, self._pending = self._pending, []
             return burst
         u = float(self._rng.random())
@@ -181,4 +196,6 @@ class CycleSchedule:
             lo, hi = self.model.overrun_periods
             self._busy_until = k + 1 + int(self._rng.integers(lo, hi + 1))
             self.counts["overrun"] += 1
+        else:
+            self.counts["on_time"] += 1
         return [k]
