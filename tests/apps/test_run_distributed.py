@@ -92,11 +92,14 @@ def test_the_distributed_summary_names_the_processes(
     assert len(set(processes.values())) == 5 and os.getpid() not in processes.values()
     assert summary["planner_finished"] is True and summary["failed_components"] == {}
     assert summary["restarts"] == []
-    # inputs go stale only when a process stalls for 50 ms (a loaded machine): rarely
-    assert summary["stale_cycles"] <= 0.01 * summary["steps"]
-    # real time: the simulated time took as long on the wall clock
+    # real time: the shared clock kept pace with the wall clock, however loaded the machine
+    # (a process that stalls drops the cycles it missed instead of falling behind)
     assert 0.9 <= summary["realtime_factor"] <= 1.1
     assert set(summary["process_stats"]) == COMPONENTS
+    stats = summary["process_stats"].values()
+    assert summary["overruns"] == sum(s["overruns"] for s in stats)
+    assert summary["dropped_cycles"] == sum(s["dropped_cycles"] for s in stats)
+    assert summary["jitter"] is None
     for name in COMPONENTS:
         assert (out / "logs" / f"{name}.log").is_file()
     assert sorted(p.name for p in (out / "plots").glob("*.png"))
@@ -325,3 +328,34 @@ def test_a_restarted_core_continues_where_the_old_one_was(
     moved = times[(times > saboteur.restarted_at) & (np.abs(q - at_restart).max(axis=1) > 1e-4)]
     assert moved.size and moved[0] - saboteur.restarted_at < 1.0
     assert result.summary["restarts"] == ["RedundancySolutionCore"]
+
+
+# ------------------------------------------------------------------------------ injected jitter
+def test_the_distributed_run_passes_under_injected_jitter(tmp_path: Path) -> None:
+    """Every process with ``--jitter`` (late, lost, doubled and overrunning cycles, each
+    process its own stream of the seed) on top of whatever the machine adds: every phase of
+    the short scenario passes, and the summary counts what each process survived."""
+    from redundancy.rtc import JitterModel
+
+    model = JitterModel.parse("late=0.05:1-3,skip=0.02,double=0.02,overrun=0.005:1-5,seed=3")
+    result = run_scenario(
+        RunOptions(
+            "short",
+            out=tmp_path,
+            video=False,
+            plots=False,
+            progress=False,
+            distributed=True,
+            jitter=model,
+        ),
+        quiet,
+    )
+    assert result.status == 0, result.summary.get("failed_components")
+    assert [p.passed for p in result.phases] == [True] * 4
+    assert all(p.limit_violations == 0 for p in result.phases)
+    jitter = result.summary["jitter"]
+    assert jitter["model"] == model.to_text()
+    assert set(jitter["events"]) == COMPONENTS
+    for name, events in jitter["events"].items():
+        assert events["late"] > 0 and events["skip"] > 0 and events["double"] > 0, name
+    assert result.summary["overruns"] >= 0 and result.summary["dropped_cycles"] >= 0

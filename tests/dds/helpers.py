@@ -17,6 +17,10 @@ from redundancy.model.ports import TimedDoubleSeq
 LINGER_S = 20.0
 """A child never lives longer than this [s]."""
 
+LOADED_S = 10.0
+"""An upper bound [s] on a wall-clock wait (a time-out returning, a process stopping) that holds
+on a fully loaded machine: tests bound waits by it, never by how fast an idle machine is."""
+
 PUBLISHER = "Pub"
 READER = "Sub"
 

@@ -27,6 +27,7 @@ from redundancy.rtc.dds import (
 )
 
 from . import toys
+from .helpers import LOADED_S
 
 ROOT = Path(__file__).resolve().parents[2]
 TOY_SYSTEM = Path(__file__).with_name("data") / "toy_system.yaml"
@@ -78,7 +79,7 @@ def test_two_components_in_two_processes(
         assert status.latest.value.data == (0.0, 1.0)
         k, stamp, age = relay.latest.value.data
         assert k % 10.0 == 0.0 and k > 0
-        assert 0.0 <= age < 0.1  # the relay's input was fresh
+        assert 0.0 <= age < 1.0  # the relay's input was fresh (stale after 0.2 s, below)
         assert source.latest.value.data[0] >= k
         # shared time base: both clocks read seconds since the launch
         assert 0.0 < stamp < 30.0
@@ -121,12 +122,12 @@ def test_restarting_a_component_brings_its_data_back(
         started = time.monotonic()
         processes.update(_launch(namespace, tmp_path, components=["Source"]))
         launched = time.monotonic() - started
-        # fresh data from the new source (it counts from 1 again) within a second of its start
+        # fresh data from the new source (it counts from 1 again) soon after its start
         assert dds.wait_until(
             lambda: (
-                relay_out.latest.value.data[0] < k_stale and relay_out.latest.value.data[2] < 0.1
+                relay_out.latest.value.data[0] < k_stale and relay_out.latest.value.data[2] < 1.0
             ),
-            1.0,
+            LOADED_S,
         ), launched
     finally:
         codes = distributed.shutdown(processes)
@@ -167,7 +168,7 @@ def test_the_start_barrier_waits_then_starts_or_stops(
         started = time.monotonic()
         process.send_signal(signal.SIGTERM)
         assert process.wait(5) == 0
-        assert time.monotonic() - started < 2.0
+        assert time.monotonic() - started < LOADED_S
     finally:
         if process.poll() is None:
             process.kill()

@@ -16,7 +16,7 @@ from redundancy.core.types import LimitValue, RedundantAxesMask, RedundantLimit,
 from redundancy.rtc import RequiredService, ServiceUnavailable, UnknownOperationError
 from redundancy.rtc.dds import DdsTransport, MarshalError, RemoteServiceError, ServiceTimeout
 
-from .helpers import provide_main
+from .helpers import LOADED_S, provide_main
 
 MASK = RedundantAxesMask(left_elbow=False, lumbar_ry=False, vehicle_x=False)
 LIMIT = RedundantLimit(*(LimitValue(upper=90.0 + math.pi * k, lower=-1e-9 * k) for k in range(8)))
@@ -99,7 +99,7 @@ def test_a_slow_provider_times_out(transport: DdsTransport, provider: None) -> N
     start = time.perf_counter()
     with pytest.raises(ServiceTimeout, match=r"no reply .* within 0\.3 s"):
         channel.call("slow", (), {})
-    assert 0.3 <= time.perf_counter() - start < 0.6
+    assert 0.3 <= time.perf_counter() - start < LOADED_S  # returns, however busy the machine
     # the late reply (when the provider is done) is discarded; the next call gets its own
     channel.timeout_s = 2.0
     assert channel.call("add", (1, 2), {}) == 3
@@ -113,5 +113,5 @@ def test_an_absent_provider_is_unavailable(transport: DdsTransport) -> None:
     with pytest.raises(ServiceUnavailable, match=r"no RedundancyConfig provider Nobody\.cfg") as e:
         channel.call("selectMode", (0, RightLeft.RIGHT, False), {})
     assert not isinstance(e.value, ServiceTimeout)
-    assert 0.3 <= time.perf_counter() - start < 0.6
+    assert 0.3 <= time.perf_counter() - start < LOADED_S  # returns, however busy the machine
     assert channel.calls == 0

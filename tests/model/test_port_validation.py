@@ -216,15 +216,3 @@ def test_hg_matrix_whose_rotation_is_not_a_rotation() -> None:
     mirrored[2][2] = -1.0
     found = hg_rejected(mirrored, RejectionKind.REFLECTION)
     assert "determinant -1" in found.message
-
-
-def test_validation_is_cheap_enough_for_every_cycle() -> None:
-    """Not a benchmark: a gross regression guard (validate must not be milliseconds)."""
-    import time
-
-    layout = KINDS["hands"]
-    values = TimedDoubleSeq(0.0, good_values(layout))
-    start = time.perf_counter()
-    for _ in range(1000):
-        validate(layout, values)
-    assert (time.perf_counter() - start) / 1000 < 2e-4

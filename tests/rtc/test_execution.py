@@ -120,3 +120,34 @@ def test_real_time_context_reports_overruns(caplog: pytest.LogCaptureFixture) ->
     assert context.worst_overrun_s == pytest.approx(0.005)
     assert "1 of 5 steps overran" in caplog.text
     assert slept == pytest.approx([0.008, 0.008, 0.003, 0.008])  # catches up after the overrun
+
+
+@pytest.mark.parametrize("keep", [True, False])
+def test_a_context_that_keeps_its_time_base_drops_the_cycles_a_stall_missed(keep: bool) -> None:
+    """A step 35 ms long at a 10 ms period: the two cycles whose whole period passed meanwhile
+    are dropped and the next one runs (late by less than a period) on the original schedule,
+    with ``now`` its own time; without ``keep_time_base`` the schedule restarts and simulated
+    time falls behind the wall."""
+    wall = [0.0]
+
+    class Stall(Recorder):
+        def on_execute(self, now: float) -> None:
+            super().on_execute(now)
+            wall[0] += 0.035 if len(self.executed) == 2 else 0.001
+
+    def sleep(seconds: float) -> None:
+        wall[0] += seconds
+
+    stall = Stall("stall")
+    context = RealTimeExecutionContext(
+        [stall], period_s=0.01, wall_clock=lambda: wall[0], sleep=sleep, keep_time_base=keep
+    )
+    context.activate()
+    context.run(0.1)
+    if keep:
+        assert stall.executed == pytest.approx([0.0, 0.01, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09])
+        assert context.dropped_cycles == 2 and context.steps == 10
+    else:
+        assert stall.executed == pytest.approx([k * 0.01 for k in range(10)])
+        assert context.dropped_cycles == 0
+        assert wall[0] > 0.12  # the stall's time is lost: simulated time runs behind

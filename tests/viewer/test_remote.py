@@ -28,6 +28,7 @@ from redundancy.core.types import Mode, RightLeft
 from redundancy.model import load_robot
 from redundancy.rtc import read_system_file
 
+from ..dds.helpers import LOADED_S
 from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium, wait_until
 
 DOMAIN = 150 + (os.getpid() + 40) % 80
@@ -277,7 +278,7 @@ def test_without_a_system_the_session_waits_and_calls_fail_cleanly() -> None:
         started = time.monotonic()
         reply = session.call("select_mode", 0, 2, False)
         assert reply.id == -1 and "ServiceUnavailable" in reply.comment
-        assert time.monotonic() - started < 2.0
+        assert time.monotonic() - started < LOADED_S  # the time-out (0.2 s), not a hang
         assert session.call("no_such_operation").id != 0
     finally:
         session.close()

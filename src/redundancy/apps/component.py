@@ -396,7 +396,7 @@ def _serve(
     log: logging.Logger,
 ) -> int:
     """Activate, step until stopped, deactivate; the exit status."""
-    from redundancy.rtc import ComponentState
+    from redundancy.rtc import ComponentState, RealTimeExecutionContext
     from redundancy.rtc.dds import StateAnnouncer, execution_context
 
     stopping: list[str] = []
@@ -425,6 +425,9 @@ def _serve(
             system.clock.now = time.time() - args.epoch
         announcer.update()
         context = execution_context(system, "realtime", period)
+        if isinstance(context, RealTimeExecutionContext):
+            # a shared time base is kept through a stall: the passed cycles are dropped
+            context.keep_time_base = args.epoch is not None
         if args.jitter is not None:
             context.set_jitter(args.jitter)
             log.info("injected jitter: %s", args.jitter.describe())
@@ -451,9 +454,11 @@ def _serve(
             tick = _align(args.epoch, period, offset)
             context.start_time = system.clock.now = tick
         while not stopping and remaining >= period - 1e-9:
-            done = context.run(min(remaining, 3600.0))
-            remaining -= done * period
-            if done == 0:
+            before = context.steps
+            context.run(min(remaining, 3600.0))
+            covered = context.steps - before  # run or dropped after a stall
+            remaining -= covered * period
+            if covered == 0:
                 break
     finally:
         for sig, handler in previous.items():
@@ -466,7 +471,15 @@ def _serve(
     worst = getattr(context, "worst_overrun_s", 0.0)
     steps = context.steps if context is not None else 0
     why = f"on {stopping[0]}" if stopping else "after its duration"
-    log.info("stopped %s: %d steps, %d overruns (worst %.3f ms)", why, steps, overruns, worst * 1e3)
+    dropped = getattr(context, "dropped_cycles", 0)
+    log.info(
+        "stopped %s: %d steps, %d overruns (worst %.3f ms), %d cycles dropped",
+        why,
+        steps,
+        overruns,
+        worst * 1e3,
+        dropped,
+    )
     if context is not None and context.jitter is not None:
         injected = context.jitter_counts().get(component.name, {})
         log.info("injected jitter events: %s", json.dumps(injected))

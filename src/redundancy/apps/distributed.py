@@ -338,12 +338,13 @@ def warm_up(component: Any) -> None:
 class ProcessStats:
     """What a ``redundancy component`` process reported when it stopped (its log's last
     line): ``steps``, ``overruns`` (steps that ended after the next one should have started)
-    and ``worst_overrun_ms``; ``injected``: the events of ``--jitter`` by kind (empty
-    without it)."""
+    and ``worst_overrun_ms``; ``dropped_cycles``: cycles dropped after a stall to keep the
+    shared time base; ``injected``: the events of ``--jitter`` by kind (empty without it)."""
 
     steps: int
     overruns: int
     worst_overrun_ms: float
+    dropped_cycles: int = 0
     injected: dict[str, int] = field(default_factory=dict)
 
 
@@ -354,7 +355,9 @@ def process_stats(log_dir: str | Path, names: Iterable[str]) -> dict[str, Proces
     import json
     import re
 
-    pattern = re.compile(r"stopped .*: (\d+) steps, (\d+) overruns \(worst ([0-9.]+) ms\)")
+    pattern = re.compile(
+        r"stopped .*: (\d+) steps, (\d+) overruns \(worst ([0-9.]+) ms\)(?:, (\d+) cycles dropped)?"
+    )
     jitter = re.compile(r"injected jitter events: (\{.*\})")
     found: dict[str, ProcessStats] = {}
     for name in names:
@@ -364,10 +367,12 @@ def process_stats(log_dir: str | Path, names: Iterable[str]) -> dict[str, Proces
             continue
         matches = pattern.findall(text)
         if matches:
-            steps, overruns, worst = matches[-1]
+            steps, overruns, worst, dropped = matches[-1]
             events = jitter.findall(text)
             injected = {str(k): int(v) for k, v in json.loads(events[-1]).items()} if events else {}
-            found[name] = ProcessStats(int(steps), int(overruns), float(worst), injected)
+            found[name] = ProcessStats(
+                int(steps), int(overruns), float(worst), int(dropped or 0), injected
+            )
     return found
 
 

@@ -22,8 +22,11 @@ connection names (the core's ``state_out``, the planner's ``phase_out``, the sim
 
 ``summary.json`` has ``transport: "dds"``, ``launch_s`` (from the launch to the core's first cycle;
 ``wall_s`` counts from that cycle), ``processes`` (component → pid of its process; of
-the last one when it was restarted), ``namespace``, ``restarts`` and ``process_stats`` (each
-process's steps and overruns from its log, ``logs/NAME.log``). The redundant-axis ranges
+the last one when it was restarted), ``namespace``, ``restarts``, ``process_stats`` (each
+process's steps, overruns, cycles dropped after a stall and injected jitter events, from its log
+``logs/NAME.log``), their sums ``overruns`` and ``dropped_cycles`` (what the run survived) and
+``jitter`` (``--jitter``). The simulated time is the span of the core's clock, the shared time
+base each process keeps through a stall by dropping the cycles it missed. The redundant-axis ranges
 shown in the plots are those the scenario's ``setRedundantAxesLimit`` calls set, replayed on a
 scratch core at the cycles the calls were served.
 
@@ -421,7 +424,9 @@ class DistributedSession(_Report):
         data = timeline.run_data(until)
         results = self._evaluate(data, timeline.phases)
         every = timeline.time  # all the cycles received, over the run's whole wall time
-        simulated_s = len(every) * self.period_s
+        # the span of the core's clock (the shared time base, kept through stalls: cycles a
+        # stall dropped count as time that passed)
+        simulated_s = float(every[-1] - every[0]) + self.period_s if len(every) else 0.0
         stats = process_stats(log_dir, self.configs)
         simulator_mode = str(self.configs[self.names["Simulator"]].get("mode", "high_gain"))
         video = self._video(recorded, timeline, data.time[0] if len(data.time) else 0.0)
@@ -445,6 +450,7 @@ class DistributedSession(_Report):
                 "restarts": list(session.restarts),
                 "process_stats": {name: dataclasses.asdict(s) for name, s in stats.items()},
                 "overruns": sum(s.overruns for s in stats.values()),
+                "dropped_cycles": sum(s.dropped_cycles for s in stats.values()),
                 "jitter": jitter_summary(
                     self.options.jitter, {name: s.injected for name, s in stats.items()}
                 ),

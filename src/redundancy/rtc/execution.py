@@ -162,12 +162,20 @@ class RealTimeExecutionContext(ExecutionContext):
         wall_clock: monotonic wall time, seconds (``time.perf_counter``).
         sleep: sleeps a number of seconds (``time.sleep``).
 
+        keep_time_base: what follows a step more than a period late. False (default): the
+            schedule restarts from that moment (simulated time then runs behind the wall
+            clock by the stall). True: the cycles whose start has passed are dropped
+            (:attr:`dropped_cycles`) and the next one starts on the original schedule, so that
+            step ``k`` always runs at ``k · period_s`` after the start: processes sharing a time
+            base (``redundancy component --epoch``) keep it, and their order, through a stall.
+
     Attributes:
         overruns: steps that ended after the start time of the next step.
         worst_overrun_s: the largest such lateness, seconds.
+        dropped_cycles: cycles dropped after a stall (``keep_time_base``).
 
     A late step is followed at once by the next one (catching up) unless it is more than a
-    period late: then the schedule restarts from that moment instead of bursting.
+    period late: then the schedule restarts, or the passed cycles are dropped.
     """
 
     def __init__(
@@ -178,32 +186,48 @@ class RealTimeExecutionContext(ExecutionContext):
         *,
         wall_clock: Callable[[], float] = time.perf_counter,
         sleep: Callable[[float], None] = time.sleep,
+        keep_time_base: bool = False,
     ) -> None:
         super().__init__(components, period_s, clock)
         self._wall_clock = wall_clock
         self._sleep = sleep
+        self.keep_time_base = keep_time_base
         self.overruns = 0
         self.worst_overrun_s = 0.0
+        self.dropped_cycles = 0
 
     def run(self, duration_s: float) -> int:
-        """Run the steps that cover ``duration_s`` seconds in real time; return how many ran."""
+        """Run the steps that cover ``duration_s`` seconds in real time; return how many ran
+        (cycles dropped after a stall cover time too: :attr:`steps` counts them)."""
         self._stop_requested = False
         overruns_before = self.overruns
         count = self.steps_in(duration_s)
         anchor = self._wall_clock()
         done = 0
-        for k in range(1, count + 1):
+        k = 0
+        while k < count:
             if self._stop_requested:
                 break
             self.step()
             done += 1
+            k += 1
             deadline = anchor + k * self.period_s
             wall = self._wall_clock()
             lateness = wall - deadline
             if lateness > 0:
                 self._overrun(lateness)
                 if lateness > self.period_s:
-                    anchor = wall - k * self.period_s
+                    if self.keep_time_base:  # drop the cycles whose start has passed
+                        lost = min(int(lateness // self.period_s), count - k)
+                        self.steps += lost
+                        self.dropped_cycles += lost
+                        k += lost
+                        self.clock.now = self.time_of_step(self.steps)
+                        wait = anchor + k * self.period_s - self._wall_clock()
+                        if wait > 0:
+                            self._sleep(wait)
+                    else:
+                        anchor = wall - k * self.period_s
             else:
                 self._sleep(-lateness)
         new_overruns = self.overruns - overruns_before
