@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import dds_latency, distributed_run, kinematics_update, realtime_factor
+from . import dds_latency, distributed_run, fuzz_run, kinematics_update, realtime_factor
 from ._timing import Call, Contender, Stats, interleaved
 from .bare_step import make_bare_step
 from .core_cycle import CoreLoop
@@ -221,6 +221,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     lines += ["", *realtime_factor.section(quick=args.quick)]  # prints as it measures
     lines += ["", *dds_latency.section(quick=args.quick)]  # prints as it measures
     lines += ["", *distributed_run.section(quick=args.quick)]  # prints as it measures
+    lines += ["", *fuzz_run.section(quick=args.quick)]  # prints as it measures
     if args.markdown is not None:
         args.markdown.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return 0

@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from redundancy.model import load_robot
 from redundancy.model.ports import (
     Component,
     PortLayout,
@@ -43,8 +44,8 @@ KINDS = {
 
 
 def good_values(layout: PortLayout) -> npt.NDArray[np.float64]:
-    """A valid value: small numbers, identity rotations."""
-    values = np.linspace(-10.0, 10.0, len(layout))
+    """A valid value: small numbers (within the plausible ranges), identity rotations."""
+    values = np.clip(np.linspace(-10.0, 10.0, len(layout)), layout.lower, layout.upper)
     for rows in layout.rotation_index:
         values[rows] = np.eye(3).ravel()
     return values
@@ -91,6 +92,44 @@ def test_non_finite_names_the_first_offending_field(
     text = {math.inf: "+Inf", -math.inf: "-Inf"}.get(bad, "NaN")
     assert found.field == layout.fields[i] and found.index == i
     assert f"field {layout.fields[i]} (index {i}) is {text}" in found.message
+
+
+BOUNDED_PORTS = [
+    pytest.param(layout, id=name)
+    for name, layout in NAMED
+    if np.isfinite(layout.lower).any() and layout.direction == "in"
+]
+
+
+@pytest.mark.parametrize("layout", BOUNDED_PORTS)
+def test_a_value_beyond_its_plausible_range_is_refused_and_named(layout: PortLayout) -> None:
+    for i in np.flatnonzero(np.isfinite(layout.lower) | np.isfinite(layout.upper)):
+        values = good_values(layout)
+        values[i] = layout.upper[i]
+        assert validate(layout, values) is None  # the range itself is plausible
+        for bad in (layout.upper[i] * (1 + 1e-9) + 1e-9, -1e300, 1e300):
+            values[i] = bad
+            found = rejected(layout, values, RejectionKind.OUT_OF_RANGE)
+            assert found.field == layout.fields[i] and found.index == i
+            assert f"field {layout.fields[i]} (index {i})" in found.message
+            assert "plausible range" in found.message
+
+
+def test_plausible_ranges_contain_the_joint_ranges_and_then_one_turn() -> None:
+    robot = load_robot()
+    lower, upper, _ = robot.slot_limits
+    layout = KINDS["virtual"]
+    for slot in robot.slots:
+        lo, hi = lower[slot.index], upper[slot.index]
+        if slot.unit == "deg" and math.isfinite(lo):
+            assert layout.lower[slot.index] == pytest.approx(math.degrees(lo) - 360.0)
+            assert layout.upper[slot.index] == pytest.approx(math.degrees(hi) + 360.0)
+    x = layout.index("vehicle_x")
+    assert layout.upper[x] == pytest.approx(1e3 * (upper[x] + 100.0))  # 100 m beyond the range
+    theta = layout.index("vehicle_theta")
+    assert layout.upper[theta] == pytest.approx(math.degrees(1e6))  # an unbounded angle
+    hands = KINDS["hands"]
+    assert hands.upper[hands.index("right_z")] == pytest.approx(1e4)  # 10 m: beyond any reach
 
 
 def test_non_finite_time_stamp_is_rejected() -> None:
@@ -216,6 +255,15 @@ def test_hg_matrix_whose_rotation_is_not_a_rotation() -> None:
     mirrored[2][2] = -1.0
     found = hg_rejected(mirrored, RejectionKind.REFLECTION)
     assert "determinant -1" in found.message
+
+
+def test_an_offset_longer_than_any_reach_is_refused() -> None:
+    hg = [list(r) for r in GOOD_HG]
+    hg[0][3] = 1e300
+    found = hg_rejected(hg, RejectionKind.OUT_OF_RANGE)
+    assert "longer than 10000 mm" in found.message
+    hg[0][3] = 9000.0
+    assert validate_hg_matrix(hg) is None
 
 
 def test_validation_is_cheap_enough_for_every_cycle() -> None:

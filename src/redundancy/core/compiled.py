@@ -23,6 +23,7 @@ from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE
 __all__ = [
     "compiled_cycle",
     "inputs_look_valid",
+    "limit_command",
     "log3",
     "packed_cycle",
     "packed_values",
@@ -365,26 +366,46 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         dq[vs1] *= scale
     for i in range(ns):
         q_ref[i] = q_port[i] + dq[i] / to_si[i]
-    # the velocity limits hold against the previous command too (a loop with delay sees a
-    # q_cur_in older than that command)
-    if has_prev[0]:
-        for i in range(n):
-            k = active[i]
-            if dq[k] != 0.0:
-                s_port = max_step[i] / to_si[k]
-                q_ref[k] = min(max(q_ref[k], prev_q[k] - s_port), prev_q[k] + s_port)
-        ex = q_ref[vs0] - prev_q[vs0]
-        ey = q_ref[vs1] - prev_q[vs1]
-        limit = max_step[vehicle_cols[0]] / to_si[vs0]
-        norm = math.sqrt(ex * ex + ey * ey)
-        if norm > limit and (dq[vs0] != 0.0 or dq[vs1] != 0.0):
-            q_ref[vs0] = prev_q[vs0] + ex * limit / norm
-            q_ref[vs1] = prev_q[vs1] + ey * limit / norm
-    prev_q[:] = q_ref
-    has_prev[0] = 1
+    slot_lower, slot_upper, slot_step = par[3][0], par[3][1], par[3][2]
+    limit_command(q_port, q_ref, dq, prev_q, has_prev, slot_lower, slot_upper, slot_step, vs0, vs1)
     status[0] = 1.0 if converged else 0.0
     status[1] = condition
     _report(cp, r, redundant_to_si, xyzr_out, redun_out)
+
+
+@njit(cache=True)
+def _cap_planar(q_ref, ref, vs0, vs1, limit):  # type: ignore[no-untyped-def]
+    """Scale the vehicle's (x, y) change from ``ref`` so that its norm is at most ``limit``."""
+    ex = q_ref[vs0] - ref[vs0]
+    ey = q_ref[vs1] - ref[vs1]
+    norm = math.sqrt(ex * ex + ey * ey)
+    if norm > limit:
+        q_ref[vs0] = ref[vs0] + ex * limit / norm
+        q_ref[vs1] = ref[vs1] + ey * limit / norm
+
+
+@njit(cache=True)
+def limit_command(q_port, q_ref, dq, prev_q, has_prev, lo, hi, step, vs0, vs1):  # type: ignore[no-untyped-def]
+    """The limits of every slot of the command ``q_ref`` (in place, port units), as the
+    reference cycle's ``_limit_command``: a slot the cycle does not move is brought inside its
+    range at no more than its velocity limit; the velocity limits hold against the previous
+    command ``prev_q`` too; no slot ends further outside its range than in ``prev_q``. The
+    vehicle's x and y share the translational limit. Updates ``prev_q``/``has_prev``."""
+    ns = q_ref.shape[0]
+    for k in range(ns):
+        if dq[k] == 0.0:
+            inside = min(max(q_port[k], lo[k]), hi[k])
+            q_ref[k] = min(max(inside, q_port[k] - step[k]), q_port[k] + step[k])
+    _cap_planar(q_ref, q_port, vs0, vs1, step[vs0])
+    if has_prev[0]:
+        for k in range(ns):
+            if k != vs0 and k != vs1:
+                q_ref[k] = min(max(q_ref[k], prev_q[k] - step[k]), prev_q[k] + step[k])
+        _cap_planar(q_ref, prev_q, vs0, vs1, step[vs0])
+        for k in range(ns):
+            q_ref[k] = min(max(q_ref[k], min(lo[k], prev_q[k])), max(hi[k], prev_q[k]))
+    prev_q[:] = q_ref
+    has_prev[0] = 1
 
 
 @njit(cache=True)
@@ -428,21 +449,36 @@ def _report(cp, r, redundant_to_si, xyzr_out, redun_out):  # type: ignore[no-unt
 
 
 @njit(cache=True)
+def _within(values: np.ndarray, lower: np.ndarray, upper: np.ndarray, start: int) -> bool:
+    """All ``values`` finite and within ``lower[start + i]`` … ``upper[start + i]``."""
+    for i in range(values.shape[0]):
+        v = values[i]
+        if not (math.isfinite(v) and lower[start + i] <= v <= upper[start + i]):
+            return False
+    return True
+
+
+@njit(cache=True)
 def inputs_look_valid(
-    q: np.ndarray, xyzr: np.ndarray, redun: np.ndarray, n_poses: int, tol: float
+    q: np.ndarray,
+    xyzr: np.ndarray,
+    redun: np.ndarray,
+    n_poses: int,
+    tol: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
 ) -> bool:
-    """Fast check of validated-length inputs: all finite and every xyzR rotation orthonormal
+    """Fast check of validated-length inputs: all finite and within their plausible ranges
+    (``lower``/``upper``: q, xyzr, redun concatenated) and every xyzR rotation orthonormal
     within ``tol`` with determinant +1. False sends the caller to the full validation, which
     says why."""
-    for v in q:
-        if not math.isfinite(v):
-            return False
-    for v in xyzr:
-        if not math.isfinite(v):
-            return False
-    for v in redun:
-        if not math.isfinite(v):
-            return False
+    nq, nx = q.shape[0], xyzr.shape[0]
+    if not (
+        _within(q, lower, upper, 0)
+        and _within(xyzr, lower, upper, nq)
+        and _within(redun, lower, upper, nq + nx)
+    ):
+        return False
     for p in range(n_poses):
         b = 12 * p + 3
         for i in range(3):
@@ -531,6 +567,8 @@ def _unpack(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
         (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[8], sc[9], sc[10], sc[11],
          sc[12]),
         _f1(I, L, r + 9)[0],
+        (_f1(F, L, r + 10), _f1(F, L, r + 11), _f1(F, L, r + 12), _f1(F, L, r + 13),
+         _f1(F, L, r + 14)),
     )  # fmt: skip
     return K, B, C, S, plan, par
 
@@ -547,7 +585,7 @@ def packed_cycle(q_port, xyzr, redun, has_redun, F, I, L, out):  # type: ignore[
         out[:n_q], out[n_q : n_q + n_x], out[n_q + n_x : n_q + n_x + n_r],
         out[n_q + n_x + n_r : n_q + n_x + n_r + 2],
     )  # fmt: skip
-    if not inputs_look_valid(q_port, xyzr, redun, B[3].shape[0], 1e-6):
+    if not inputs_look_valid(q_port, xyzr, redun, B[3].shape[0], 1e-6, par[3][3], par[3][4]):
         return False
     compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, outs)
     return True

@@ -19,6 +19,7 @@ import pinocchio as pin
 from ..kinematics import Kinematics, OriginalFrame
 from ..model import RobotDescription, load_robot
 from ..model.ports import (
+    RejectionKind,
     from_si,
     hg_matrix_to_transform,
     port_catalog,
@@ -84,6 +85,15 @@ def _smoothstep(value: float, off: float, on: float) -> float:
     return t * t * (3.0 - 2.0 * t)
 
 
+def _cap_planar(q_ref: np.ndarray, ref: np.ndarray, vs0: int, vs1: int, limit: float) -> None:
+    """Scale the vehicle's (x, y) change from ``ref`` so that its norm is at most ``limit``."""
+    ex, ey = q_ref[vs0] - ref[vs0], q_ref[vs1] - ref[vs1]
+    norm = math.hypot(ex, ey)
+    if norm > limit:
+        q_ref[vs0] = ref[vs0] + ex * limit / norm
+        q_ref[vs1] = ref[vs1] + ey * limit / norm
+
+
 class RedundancySolutionCore:
     """The redundancy solution module (spec §1–3, Part B).
 
@@ -128,6 +138,7 @@ class RedundancySolutionCore:
         lower, upper, velocity = r.active_limits
         self._model_lower, self._model_upper = lower, upper
         self._velocity = velocity * self.config.velocity_scale
+        self._setup_command_limits()
         lead = max(0, int(self.config.max_lead_cycles))
         self._history = np.zeros((lead + 1, self._n))  # recent commands, active coordinates
         self._history_state = np.zeros(2, dtype=np.int64)  # next row, rows filled
@@ -166,6 +177,24 @@ class RedundancySolutionCore:
         self._last_q_port: np.ndarray | None = None  # latest valid q_cur_in (port units)
         self._last: CycleOutput | None = None
         self._setup_compiled()
+
+    def _setup_command_limits(self) -> None:
+        """Limits of every slot of ``q_ref_out`` in port units: range (±inf where there is none)
+        and the largest change per period (inf where there is no velocity limit; the vehicle's
+        x and y: its translational limit, applied to the norm of both)."""
+        r = self.robot
+        lower, upper, velocity = r.slot_limits
+        step = velocity * self.config.velocity_scale * self.period
+        self._slot_lower = lower / self._to_si
+        self._slot_upper = upper / self._to_si
+        self._slot_step = step / self._to_si
+        # the plausible ranges of the three in-ports, for the compiled cycle's input check
+        self._input_lower = np.concatenate(
+            [self._layout_q.lower, self._layout_xyzr.lower, self._layout_redun.lower]
+        )
+        self._input_upper = np.concatenate(
+            [self._layout_q.upper, self._layout_xyzr.upper, self._layout_redun.upper]
+        )
 
     # ============================================================== service operations
     def default_limits(self) -> RedundantLimit:
@@ -227,6 +256,8 @@ class RedundancySolutionCore:
             code = ReturnCode.NOT_FINITE if "non-finite" in str(problem) else ReturnCode.NOT_RIGID
             if "is nan" in str(problem) or "is inf" in str(problem) or "is -inf" in str(problem):
                 code = ReturnCode.NOT_FINITE
+            if problem.kind == RejectionKind.OUT_OF_RANGE:
+                code = ReturnCode.BAD_ARGUMENT
             return ReturnID(code, str(problem))
         T = hg_matrix_to_transform(offset)
         for arm in self._arms_of(RightLeft(type)):
@@ -315,10 +346,24 @@ class RedundancySolutionCore:
             sides = (RightLeft.RIGHT, RightLeft.LEFT)[: self.kinematics.n_arms]
             offsets = list(state["offsets"])
             calls += [("set_control_point_offset", (int(s), offsets[s])) for s in sides]
-        except (KeyError, TypeError, ValueError, IndexError) as error:
+        except (
+            KeyError,
+            TypeError,
+            ValueError,
+            IndexError,
+            AttributeError,
+            OverflowError,
+        ) as error:
             return ReturnID(ReturnCode.BAD_ARGUMENT, f"not a saved service state: {error!r}")
         if not all(math.isfinite(v) for v in (frame.x, frame.y, frame.theta)):
             return ReturnID(ReturnCode.NOT_FINITE, "original_frame is not finite")
+        far = self._frame_bound()
+        if max(abs(frame.x), abs(frame.y)) > far[0] or abs(frame.theta) > far[1]:
+            text = (
+                f"original_frame ({frame.x:.6g} m, {frame.y:.6g} m, {frame.theta:.6g} rad) is "
+                f"outside the plausible range (±{far[0]:g} m, ±{far[1]:g} rad)"
+            )
+            return ReturnID(ReturnCode.BAD_ARGUMENT, text)
         scratch = RedundancySolutionCore(period=self.period, robot=self.robot, config=self.config)
         for name, args in calls:  # check everything first: a bad state changes nothing
             reply = getattr(RedundancySolutionCore, name)(scratch, *args)
@@ -328,6 +373,16 @@ class RedundancySolutionCore:
             getattr(RedundancySolutionCore, name)(self, *args)
         self._set_frame(frame)
         return ReturnID(ReturnCode.OK, "service state restored")
+
+    def _frame_bound(self) -> tuple[float, float]:
+        """The plausible |x|, |y| [m] and |θ| [rad] of O in odometry: those of the vehicle on
+        ``q_cur_in`` (O is a vehicle pose)."""
+        vx, _, vt = self._vehicle_slots
+        layout = self._layout_q
+        return (
+            float(layout.upper[vx]) * float(self._to_si[vx]),
+            float(layout.upper[vt]) * float(self._to_si[vt]),
+        )
 
     # IDL names, one to one
     selectMode = select_mode
@@ -402,6 +457,11 @@ class RedundancySolutionCore:
                 SWIVEL_MARGIN,
             ]),
             iscalars=np.array([cfg.max_iterations], dtype=np.int64),
+            slot_lower=self._slot_lower,
+            slot_upper=self._slot_upper,
+            slot_step=self._slot_step,
+            input_lower=self._input_lower,
+            input_upper=self._input_upper,
         )  # fmt: skip
         self._workspace = Workspace.pack(arrays)
         for field, (owner, attr) in owners.items():
@@ -724,30 +784,39 @@ class RedundancySolutionCore:
         dq[vs[0]], dq[vs[1]] = c * dxo - s * dyo, s * dxo + c * dyo
         self._keep_vehicle_in_range(q_odom, dq)
         q_ref = q_port + dq / self._to_si
-        self._limit_against_previous(q_ref, dq)
+        self._limit_command(q_port, q_ref, dq)
         converged = all(err <= tol for err, tol in checks)
         status = np.array([1.0 if converged else 0.0, float(result.condition)])
         xyzr_out = poses_to_port(self._layout_xyzr_out, kin.control_point)
         redun_out = from_si(self._layout_redun_out, kin.redundant)
         return CycleOutput(q_ref, xyzr_out, redun_out, status, None)
 
-    def _limit_against_previous(self, q_ref: np.ndarray, dq: np.ndarray) -> None:
-        """Hold the velocity limits against the previous command too (in place, port units): in a
-        loop with delay, q_cur_in is older than that command. Coordinates that do not move in
-        this cycle are left exactly as received."""
+    def _limit_command(self, q_port: np.ndarray, q_ref: np.ndarray, dq: np.ndarray) -> None:
+        """The limits of every slot of the command ``q_ref`` (in place, port units; ``q_port``
+        the configuration solved from, ``dq`` the solver's step, SI):
+
+        1. a slot the cycle does not move (uncontrolled: the other arm, a locked axis, the neck)
+           is brought inside its range at no more than its velocity limit: a measurement
+           outside the range is never echoed into the command;
+        2. the velocity limits hold against the previous command too (in a loop with delay
+           q_cur_in is older than that command; a measurement may have jumped);
+        3. no slot is further outside its range than in the previous command.
+
+        The vehicle's x and y share the translational limit (the norm of both changes)."""
+        lo, hi, step = self._slot_lower, self._slot_upper, self._slot_step
+        vs0, vs1 = self._vehicle_slots[0], self._vehicle_slots[1]
+        still = dq == 0.0
+        inside = np.minimum(np.maximum(q_port, lo), hi)
+        q_ref[still] = np.clip(inside, q_port - step, q_port + step)[still]
+        _cap_planar(q_ref, q_port, vs0, vs1, float(step[vs0]))
         if self._has_prev[0]:
             prev = self._prev_q
-            for i, k in enumerate(self._active):
-                if dq[k] != 0.0:
-                    s_port = self._velocity[i] * self.period / self._to_si[k]
-                    q_ref[k] = min(max(q_ref[k], prev[k] - s_port), prev[k] + s_port)
-            vs0, vs1 = self._vehicle_slots[0], self._vehicle_slots[1]
-            ex, ey = q_ref[vs0] - prev[vs0], q_ref[vs1] - prev[vs1]
-            limit = self._velocity[self._vehicle[0]] * self.period / self._to_si[vs0]
-            norm = math.hypot(ex, ey)
-            if norm > limit and (dq[vs0] != 0.0 or dq[vs1] != 0.0):
-                q_ref[vs0] = prev[vs0] + ex * limit / norm
-                q_ref[vs1] = prev[vs1] + ey * limit / norm
+            planar = (vs0, vs1)
+            for k in range(q_ref.shape[0]):
+                if k not in planar:
+                    q_ref[k] = min(max(q_ref[k], prev[k] - step[k]), prev[k] + step[k])
+            _cap_planar(q_ref, prev, vs0, vs1, float(step[vs0]))
+            np.clip(q_ref, np.minimum(lo, prev), np.maximum(hi, prev), out=q_ref)
         self._prev_q[:] = q_ref
         self._has_prev[0] = 1
 

@@ -36,7 +36,8 @@ PLAN = (
 )  # fmt: skip
 PARAMETERS = (
     "to_si", "vehicle_slots", "vehicle_cols", "redundant_to_si", "model_lower", "model_upper",
-    "weights", "max_step", "scalars", "iscalars",
+    "weights", "max_step", "scalars", "iscalars", "slot_lower", "slot_upper", "slot_step",
+    "input_lower", "input_upper",
 )  # fmt: skip
 FIELDS = (
     KINEMATIC_TABLES

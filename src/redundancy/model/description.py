@@ -251,6 +251,15 @@ class RobotDescription:
         return lower, upper, velocity
 
     @cached_property
+    def slot_limits(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(lower, upper, velocity) of every virtual slot in SI, shape (n_slots,) each: as
+        :attr:`active_limits`, and ±inf for what has no joint behind it (dummies) or no range
+        (vehicle θ)."""
+        rows = [self._slot_limits(slot) for slot in self.slots]
+        arr = np.array(rows, dtype=float)
+        return arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy()
+
+    @cached_property
     def active_limits(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(lower, upper, velocity) of the active coordinates in SI, from the coupled joints.
 

@@ -35,10 +35,21 @@ from types import MappingProxyType
 from ..description import RobotDescription, load_robot
 from ..units import Unit
 from .layout import Direction, PortLayout, PoseBlock
+from .plausible import (
+    MAX_TIME,
+    UNBOUNDED,
+    Bounds,
+    hand_bounds,
+    in_port_units,
+    real_bounds,
+    redundant_bounds,
+    virtual_bounds,
+)
 
 __all__ = ["Component", "PortCatalog", "build_port_catalog", "port_catalog"]
 
 IN, OUT = Direction.IN, Direction.OUT
+TIME_BOUNDS: Bounds = (-MAX_TIME, MAX_TIME)
 ROTATION_FIELDS = ("R00", "R01", "R02", "R10", "R11", "R12", "R20", "R21", "R22")
 _REAL_UNIT = {"revolute": Unit.RAD, "continuous": Unit.RAD, "prismatic": Unit.M}
 
@@ -93,8 +104,9 @@ class PortCatalog:
 
 # ------------------------------------------------------------------------- building blocks
 def _virtual(robot: RobotDescription, port: str, direction: Direction, doc: str) -> PortLayout:
-    fields = [(slot.name, slot.unit) for slot in robot.slots]
-    return PortLayout.of(port, direction, fields, doc=doc)
+    fields = [(slot.name, Unit(slot.unit)) for slot in robot.slots]
+    bounds = in_port_units(virtual_bounds(robot), [u for _, u in fields])
+    return PortLayout.of(port, direction, fields, doc=doc, bounds=bounds)
 
 
 def _real_unit(robot: RobotDescription, slot_name: str, joints: Sequence[str]) -> Unit:
@@ -117,7 +129,8 @@ def _real(
         for _ in range(order):
             unit = unit.derivative()
         fields.append((slot.name, unit))
-    return PortLayout.of(port, direction, fields, doc=doc)
+    bounds = in_port_units(real_bounds(robot, order), [u for _, u in fields])
+    return PortLayout.of(port, direction, fields, doc=doc, bounds=bounds)
 
 
 def _hand_poses(robot: RobotDescription, port: str, direction: Direction, doc: str) -> PortLayout:
@@ -128,17 +141,29 @@ def _hand_poses(robot: RobotDescription, port: str, direction: Direction, doc: s
         fields += [(f"{arm}_{axis}", Unit.MM) for axis in "xyz"]
         fields += [(f"{arm}_{name}", Unit.NONE) for name in ROTATION_FIELDS]
         poses.append(PoseBlock(arm, position=start, rotation=start + 3))
-    return PortLayout.of(port, direction, fields, poses=poses, doc=doc)
+    bounds = in_port_units(_pose_bounds(robot) * len(robot.arms), [u for _, u in fields])
+    return PortLayout.of(port, direction, fields, poses=poses, doc=doc, bounds=bounds)
+
+
+def _pose_bounds(robot: RobotDescription) -> list[Bounds]:
+    """x, y, z and the nine rotation elements (bounded by the rotation check) of a pose, SI."""
+    return [*hand_bounds(robot), *[UNBOUNDED] * len(ROTATION_FIELDS)]
 
 
 def _redundant(robot: RobotDescription, port: str, direction: Direction, doc: str) -> PortLayout:
-    return PortLayout.of(port, direction, [(a.name, a.unit) for a in robot.redundant], doc=doc)
+    fields = [(a.name, Unit(a.unit)) for a in robot.redundant]
+    bounds = redundant_bounds(robot, [name for name, _ in fields])
+    bounds = in_port_units(bounds, [u for _, u in fields])
+    return PortLayout.of(port, direction, fields, doc=doc, bounds=bounds)
 
 
-def _final_pose(port: str, direction: Direction, doc: str) -> PortLayout:
+def _final_pose(robot: RobotDescription, port: str, direction: Direction, doc: str) -> PortLayout:
     fields = [(axis, Unit.MM) for axis in "xyz"] + [(name, Unit.NONE) for name in ROTATION_FIELDS]
     fields.append(("time", Unit.S))
-    return PortLayout.of(port, direction, fields, poses=[PoseBlock("", 0, 3)], doc=doc)
+    bounds = in_port_units([*_pose_bounds(robot), TIME_BOUNDS], [u for _, u in fields])
+    return PortLayout.of(
+        port, direction, fields, poses=[PoseBlock("", 0, 3)], doc=doc, bounds=bounds
+    )
 
 
 def _redundant_groups(robot: RobotDescription) -> dict[str, list[tuple[str, str]]]:
@@ -156,9 +181,16 @@ def _redundant_groups(robot: RobotDescription) -> dict[str, list[tuple[str, str]
 
 
 def _final_axes(
-    fields: Sequence[tuple[str, str]], port: str, direction: Direction, doc: str
+    robot: RobotDescription,
+    fields: Sequence[tuple[str, str]],
+    port: str,
+    direction: Direction,
+    doc: str,
 ) -> PortLayout:
-    return PortLayout.of(port, direction, [*fields, ("time", Unit.S)], doc=doc)
+    pairs = [(name, Unit(unit)) for name, unit in fields] + [("time", Unit.S)]
+    bounds = [*redundant_bounds(robot, [name for name, _ in fields]), TIME_BOUNDS]
+    bounds = in_port_units(bounds, [u for _, u in pairs])
+    return PortLayout.of(port, direction, pairs, doc=doc, bounds=bounds)
 
 
 # ---------------------------------------------------------------------------- the catalog
@@ -169,6 +201,7 @@ def build_port_catalog(robot: RobotDescription) -> PortCatalog:
     hands_doc = "control-point poses in the original frame O, rotation row-major"
     redun_doc = "redundant axes; vehicle x, y, θ in the original frame O"
     final_hand = "final control-point target in O (rotation row-major) and interpolation time"
+    final_odv = "vehicle final target in O, time"
     groups = _redundant_groups(robot)
     missing = {"right_elbow", "left_elbow"} - set(groups)
     if missing:
@@ -208,24 +241,24 @@ def build_port_catalog(robot: RobotDescription) -> PortCatalog:
     trajectory = [
         _hand_poses(robot, "xyzR_cur_in", IN, f"current {hands_doc}"),
         _redundant(robot, "redun_cur_in", IN, f"current {redun_doc}"),
-        _final_pose("xyzR_R_final_in", IN, f"right arm: {final_hand}"),
-        _final_pose("xyzR_L_final_in", IN, f"left arm: {final_hand}"),
-        _final_axes(groups["vehicle"], "odv_final_in", IN, "vehicle final target in O, time"),
-        _final_axes(groups[right], "relbow_final_in", IN, "right elbow final target, time"),
-        _final_axes(groups[left], "lelbow_final_in", IN, "left elbow final target, time"),
-        _final_axes(groups["waist"], "waist_final_in", IN, "waist final target, time"),
+        _final_pose(robot, "xyzR_R_final_in", IN, f"right arm: {final_hand}"),
+        _final_pose(robot, "xyzR_L_final_in", IN, f"left arm: {final_hand}"),
+        _final_axes(robot, groups["vehicle"], "odv_final_in", IN, final_odv),
+        _final_axes(robot, groups[right], "relbow_final_in", IN, "right elbow final target, time"),
+        _final_axes(robot, groups[left], "lelbow_final_in", IN, "left elbow final target, time"),
+        _final_axes(robot, groups["waist"], "waist_final_in", IN, "waist final target, time"),
         _hand_poses(robot, "xyzR_ref_out", OUT, f"target {hands_doc}"),
         _redundant(robot, "redun_ref_out", OUT, f"target {redun_doc}"),
-        PortLayout.of("plan_flag_out", OUT, [("time", Unit.S)], doc=trigger),
+        PortLayout.of("plan_flag_out", OUT, [("time", Unit.S)], doc=trigger, bounds=[TIME_BOUNDS]),
     ]
     planner = [
-        PortLayout.of("flag_arm_in", IN, [("time", Unit.S)], doc=trigger),
-        _final_pose("plan_rarm_out", OUT, f"right arm: {final_hand}"),
-        _final_pose("plan_larm_out", OUT, f"left arm: {final_hand}"),
-        _final_axes(groups["vehicle"], "plan_odv_out", OUT, "vehicle final target in O, time"),
-        _final_axes(groups[right], "plan_relbow_out", OUT, "right elbow final target, time"),
-        _final_axes(groups[left], "plan_lelbow_out", OUT, "left elbow final target, time"),
-        _final_axes(groups["waist"], "plan_waist_out", OUT, "waist final target, time"),
+        PortLayout.of("flag_arm_in", IN, [("time", Unit.S)], doc=trigger, bounds=[TIME_BOUNDS]),
+        _final_pose(robot, "plan_rarm_out", OUT, f"right arm: {final_hand}"),
+        _final_pose(robot, "plan_larm_out", OUT, f"left arm: {final_hand}"),
+        _final_axes(robot, groups["vehicle"], "plan_odv_out", OUT, final_odv),
+        _final_axes(robot, groups[right], "plan_relbow_out", OUT, "right elbow final target, time"),
+        _final_axes(robot, groups[left], "plan_lelbow_out", OUT, "left elbow final target, time"),
+        _final_axes(robot, groups["waist"], "plan_waist_out", OUT, "waist final target, time"),
     ]
     table = {
         Component.CORE: core,

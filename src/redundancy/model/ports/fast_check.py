@@ -14,11 +14,15 @@ __all__ = ["looks_valid"]
 
 
 @njit(cache=True)
-def looks_valid(values: np.ndarray, rotation_index: np.ndarray, tol: float) -> bool:
-    """All ``values`` finite and every rotation (row-major, at ``rotation_index``, shape (k, 9))
-    orthonormal within ``tol`` with a positive determinant."""
-    for v in values:
-        if not math.isfinite(v):
+def looks_valid(
+    values: np.ndarray, rotation_index: np.ndarray, tol: float, lower: np.ndarray, upper: np.ndarray
+) -> bool:
+    """All ``values`` finite and within their plausible range [``lower``, ``upper``], and every
+    rotation (row-major, at ``rotation_index``, shape (k, 9)) orthonormal within ``tol`` with a
+    positive determinant."""
+    for i in range(values.shape[0]):
+        v = values[i]
+        if not (math.isfinite(v) and lower[i] <= v <= upper[i]):
             return False
     for p in range(rotation_index.shape[0]):
         r = rotation_index[p]

@@ -58,9 +58,12 @@ class PortLayout:
     fields, ``doc`` what the port carries (frames, meaning). Build with :meth:`of`. Equality and
     hashing use the declared fields only.
 
-    Precomputed (read-only numpy arrays): ``scale_to_si`` (``si = values * scale_to_si``),
-    ``scale_from_si``, ``position_index`` (shape ``(len(poses), 3)``) and ``rotation_index``
-    (shape ``(len(poses), 9)``, row-major).
+    ``bounds`` are the plausible ranges ``(lower, upper)`` of the fields in port units (see
+    :mod:`.plausible`; empty: unbounded); a value outside is bad input.
+
+    Precomputed (read-only numpy arrays): ``lower``/``upper`` (the bounds), ``scale_to_si``
+    (``si = values * scale_to_si``), ``scale_from_si``, ``position_index`` (shape
+    ``(len(poses), 3)``) and ``rotation_index`` (shape ``(len(poses), 9)``, row-major).
     """
 
     port: str
@@ -69,10 +72,13 @@ class PortLayout:
     units: tuple[Unit, ...]
     poses: tuple[PoseBlock, ...] = ()
     doc: str = ""
+    bounds: tuple[tuple[float, float], ...] = field(default=(), compare=False)
     scale_to_si: FloatArray = field(init=False, repr=False, compare=False)
     scale_from_si: FloatArray = field(init=False, repr=False, compare=False)
     position_index: IndexArray = field(init=False, repr=False, compare=False)
     rotation_index: IndexArray = field(init=False, repr=False, compare=False)
+    lower: FloatArray = field(init=False, repr=False, compare=False)
+    upper: FloatArray = field(init=False, repr=False, compare=False)
     _index: dict[str, int] = field(init=False, repr=False, compare=False)
 
     @classmethod
@@ -84,8 +90,10 @@ class PortLayout:
         *,
         poses: Sequence[PoseBlock] = (),
         doc: str = "",
+        bounds: Sequence[tuple[float, float]] = (),
     ) -> PortLayout:
-        """A layout from ``(field name, unit)`` pairs; units may be spelled as strings."""
+        """A layout from ``(field name, unit)`` pairs; units may be spelled as strings;
+        ``bounds`` the plausible range of each field in port units (empty: unbounded)."""
         pairs = list(fields)
         return cls(
             port=port,
@@ -94,6 +102,7 @@ class PortLayout:
             units=tuple(Unit(unit) for _, unit in pairs),
             poses=tuple(poses),
             doc=doc,
+            bounds=tuple((float(lo), float(hi)) for lo, hi in bounds),
         )
 
     def __post_init__(self) -> None:
@@ -106,6 +115,13 @@ class PortLayout:
             raise ValueError(f"{self.port}: duplicated field names {duplicated}")
         for pose in self.poses:
             self._check_pose(pose)
+        if self.bounds and len(self.bounds) != n:
+            raise ValueError(f"{self.port}: {n} fields but {len(self.bounds)} bounds")
+        if any(not lo <= hi for lo, hi in self.bounds):
+            raise ValueError(f"{self.port}: a plausible range with lower > upper")
+        pairs = self.bounds or ((-np.inf, np.inf),) * n
+        lower = np.array([lo for lo, _ in pairs], dtype=np.float64).reshape(n)
+        upper = np.array([hi for _, hi in pairs], dtype=np.float64).reshape(n)
         to_si = np.array([u.to_si for u in self.units], dtype=np.float64)
         from_si = np.array([u.from_si for u in self.units], dtype=np.float64)
         positions = np.array(
@@ -114,12 +130,14 @@ class PortLayout:
         rotations = np.array(
             [range(p.rotation, p.rotation + 9) for p in self.poses], dtype=np.intp
         ).reshape(len(self.poses), 9)
-        for array in (to_si, from_si, positions, rotations):
+        for array in (to_si, from_si, positions, rotations, lower, upper):
             array.setflags(write=False)
         object.__setattr__(self, "scale_to_si", to_si)
         object.__setattr__(self, "scale_from_si", from_si)
         object.__setattr__(self, "position_index", positions)
         object.__setattr__(self, "rotation_index", rotations)
+        object.__setattr__(self, "lower", lower)
+        object.__setattr__(self, "upper", upper)
         object.__setattr__(self, "_index", index)
 
     def _check_pose(self, pose: PoseBlock) -> None:

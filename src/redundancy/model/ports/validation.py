@@ -2,9 +2,12 @@
 
 Spec Part B: bad input on a port — wrong length, NaN/Inf, a rotation matrix that is not
 orthonormal within 1e-6 or has determinant −1 — rejects that cycle's inputs, and a non-rigid
-offset is a rejected service call. :func:`validate` and :func:`validate_hg_matrix` return
-``None`` when the value is fine, else a :class:`Rejection` whose ``message`` names the port (or
-argument) and the offending field, index or rotation. They never raise for bad data.
+offset is a rejected service call. So does a finite value outside the field's plausible range
+(:mod:`.plausible`: a joint a turn beyond its range, a vehicle or a target farther than any
+reach, …), and an offset whose translation is longer than :data:`MAX_OFFSET_MM`.
+:func:`validate` and :func:`validate_hg_matrix` return ``None`` when the value is fine, else
+a :class:`Rejection` whose ``message`` names the port (or argument) and the offending field,
+index or rotation. They never raise for bad data.
 
 Rotation test: with ``R`` the 3×3 matrix (row-major on the port), the orthonormality error is
 ``max |RᵀR − I|`` (element-wise maximum); it must be ≤ ``tol`` (default 1e-6), and ``det R``
@@ -21,11 +24,20 @@ import numpy as np
 
 from .fast_check import looks_valid
 from .layout import FloatArray, PortLayout
+from .plausible import REACH
 from .timed import TimedDoubleSeq
 
-__all__ = ["ROTATION_TOLERANCE", "Rejection", "RejectionKind", "validate", "validate_hg_matrix"]
+__all__ = [
+    "MAX_OFFSET_MM",
+    "ROTATION_TOLERANCE",
+    "Rejection",
+    "RejectionKind",
+    "validate",
+    "validate_hg_matrix",
+]
 
 ROTATION_TOLERANCE = 1e-6
+MAX_OFFSET_MM = 1e3 * REACH  # a control point farther than any reach from its hand is absurd
 _EYE = np.eye(3)
 
 
@@ -38,6 +50,7 @@ class RejectionKind(StrEnum):
     NON_FINITE = "non_finite"  # NaN or ±Inf
     NOT_ORTHONORMAL = "not_orthonormal"  # max |RᵀR − I| > tol
     REFLECTION = "reflection"  # orthonormal with determinant −1
+    OUT_OF_RANGE = "out_of_range"  # finite, but outside the plausible range (.plausible)
 
 
 @dataclass(frozen=True)
@@ -74,10 +87,11 @@ def _rotation_checks(rotations: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Orthonormality errors ``max |RᵀR − I|`` and determinants of rotations given row-major,
     shape (k, 9)."""
     matrices = rotations.reshape(-1, 3, 3)
-    gram = np.matmul(matrices.transpose(0, 2, 1), matrices)
-    gram -= _EYE
-    errors = np.abs(gram, out=gram).reshape(-1, 9).max(axis=1)
-    return errors, np.linalg.det(matrices)
+    with np.errstate(over="ignore", invalid="ignore"):  # 1e300 elements: inf, then refused
+        gram = np.matmul(matrices.transpose(0, 2, 1), matrices)
+        gram -= _EYE
+        errors = np.abs(gram, out=gram).reshape(-1, 9).max(axis=1)
+        return errors, np.linalg.det(matrices)
 
 
 def _first_bad_rotation(rotations: FloatArray, tol: float) -> tuple[int, RejectionKind, str] | None:
@@ -111,8 +125,9 @@ def validate(
 
     ``values`` is a :class:`TimedDoubleSeq` (its time stamp must be finite too) or any sequence
     or array. Checked in order: numbers, a flat sequence, the length, finiteness (the first
-    non-finite field is named), then every rotation of the layout's poses (orthonormal within
-    ``tol``, determinant +1)."""
+    non-finite field is named), every rotation of the layout's poses (orthonormal within
+    ``tol``, determinant +1), then the plausible range of every field (``layout.lower`` …
+    ``layout.upper``; the first field outside is named)."""
     port = layout.port
     data = values
     if isinstance(values, TimedDoubleSeq):
@@ -131,7 +146,8 @@ def validate(
         text = f"port {port}: expected {len(layout)} values, got {array.shape[0]}"
         return Rejection(port, RejectionKind.LENGTH, text)
     rotation_index = layout.rotation_index
-    if looks_valid(array, rotation_index.reshape(-1, 9), tol):  # the fast path of a good cycle
+    lower, upper = layout.lower, layout.upper
+    if looks_valid(array, rotation_index.reshape(-1, 9), tol, lower, upper):  # a good cycle
         return None
     finite = np.isfinite(array)
     if not finite.all():
@@ -148,6 +164,15 @@ def validate(
             where = f"{layout.fields[first]}…{layout.fields[last]}, indices {first}–{last}"
             text = f"port {port}: rotation {pose.label} ({where}) {reason}"
             return Rejection(port, kind, text, field=pose.label, index=first)
+    outside = (array < lower) | (array > upper)
+    if outside.any():
+        i = int(np.argmax(outside))
+        name, unit = layout.fields[i], layout.units[i]
+        text = (
+            f"port {port}: field {name} (index {i}) = {array[i]:.6g} {unit} is outside its "
+            f"plausible range [{lower[i]:.6g}, {upper[i]:.6g}] {unit}"
+        )
+        return Rejection(port, RejectionKind.OUT_OF_RANGE, text, field=name, index=i)
     return None
 
 
@@ -176,4 +201,8 @@ def validate_hg_matrix(
         _, kind, reason = bad
         text = f"{where}: rotation part [0..2][0..2] {reason}; not rigid"
         return Rejection(where, kind, text, field="R")
+    length = math.hypot(*(float(v) for v in rows[:, 3]))
+    if length > MAX_OFFSET_MM:
+        text = f"{where}: translation of {length:.6g} mm is longer than {MAX_OFFSET_MM:g} mm"
+        return Rejection(where, RejectionKind.OUT_OF_RANGE, text, field="t")
     return None
