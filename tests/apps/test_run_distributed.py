@@ -109,7 +109,10 @@ def test_the_distributed_log_has_every_port_of_every_process(
     with (out / "log.mcap").open("rb") as stream:
         summary = make_reader(stream).get_summary()
     assert summary is not None
-    topics = {channel.topic for channel in summary.channels.values()}
+    namespace = distributed.summary["namespace"]  # ROS 2 names: /<namespace>/<component>/<port>
+    prefix = f"/{namespace}/" if namespace else "/"
+    assert all(c.topic.startswith(prefix) for c in summary.channels.values())
+    topics = {c.topic.removeprefix(prefix) for c in summary.channels.values()}
     for topic in (
         "RedundancySolutionCore/q_ref_out",
         "RedundancySolutionCore/state_out",
@@ -122,7 +125,8 @@ def test_the_distributed_log_has_every_port_of_every_process(
     stats = summary.statistics
     assert stats is not None
     by_topic = {
-        summary.channels[cid].topic: count for cid, count in stats.channel_message_counts.items()
+        summary.channels[cid].topic.removeprefix(prefix): count
+        for cid, count in stats.channel_message_counts.items()
     }
     cycles = distributed.summary["steps"]
     assert by_topic["RedundancySolutionCore/state_out"] >= cycles

@@ -107,38 +107,40 @@ def test_short_run_passes_every_phase(short_run: tuple[Path, dict[str, Any], int
 def test_short_run_writes_plots_and_the_log(short_run: tuple[Path, dict[str, Any], int]) -> None:
     from mcap.reader import make_reader
 
+    from redundancy.apps.report.mcap_log import decode_string
+
     out, summary, _ = short_run
     for name in ("tracking_errors", "redundant_axes", "condition_number", "joint_limits"):
         png = out / "plots" / f"{name}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     system = load_system(SYSTEM_FILE)
-    expected = {f"{c.name}/{p}" for c in system.components for p in c.out_ports}
+    expected = {f"/{c.name}/{p}" for c in system.components for p in c.out_ports}
     with (out / "log.mcap").open("rb") as stream:
         reader = make_reader(stream)
         channels = {c.topic: c for c in reader.get_summary().channels.values()}  # type: ignore[union-attr]
-        assert set(channels) == expected | {"Planner/phase"}
-        assert channels["RedundancySolutionCore/q_ref_out"].message_encoding == "cdr"
-        fields = channels["RedundancySolutionCore/q_ref_out"].metadata["fields"]
+        assert set(channels) == expected | {"/Planner/phase"}
+        assert channels["/RedundancySolutionCore/q_ref_out"].message_encoding == "cdr"
+        fields = channels["/RedundancySolutionCore/q_ref_out"].metadata["fields"]
         assert fields.startswith("vehicle_x [mm], vehicle_y [mm], vehicle_theta [deg]")
         assert (
             "SmartPalController.q_arm_ref_in"
-            in (channels["RedundancySolutionCore/q_ref_out"].metadata["readers"])
+            in (channels["/RedundancySolutionCore/q_ref_out"].metadata["readers"])
         )
     # the documented one-liner (docs/sample-system.md)
     q = np.array(
         [
             np.frombuffer(m.data, "<f8", offset=20)
             for _, _, m in make_reader(open(out / "log.mcap", "rb")).iter_messages(  # noqa: SIM115
-                topics=["RedundancySolutionCore/q_ref_out"]
+                topics=["/RedundancySolutionCore/q_ref_out"]
             )
         ]
     )
     assert q.shape == (summary["steps"], 23)  # written every cycle from the first
     assert np.isfinite(q).all()
     phases = [
-        json.loads(m.data)
+        json.loads(decode_string(m.data))
         for _, _, m in make_reader(open(out / "log.mcap", "rb")).iter_messages(  # noqa: SIM115
-            topics=["Planner/phase"]
+            topics=["/Planner/phase"]
         )
     ]
     assert [p["name"] for p in phases] == [p["name"] for p in summary["phases"]]

@@ -68,8 +68,9 @@ fast as the machine allows, until the planner has played every phase. SCENARIO i
 scenario (default, short) or the path of a scenario file.
 
 Writes into DIR: summary.json (per phase: tracking error, hold drift, convergence, limit
-violations, passed), log.mcap (every port value of every cycle; Foxglove, PlotJuggler and
-ROS 2 tools open it), plots/*.png and video.mp4 (offscreen MuJoCo rendering, MUJOCO_GL=egl).
+violations, passed), log.mcap (every port value of every cycle: a rosbag2 file in MCAP
+storage, ROS 2 topic names and std_msgs types; read by the rosbags library's AnyReader, see
+docs/sample-system.md), plots/*.png and video.mp4 (offscreen MuJoCo rendering, MUJOCO_GL=egl).
 Prints a table of the phases. Exit status 0 when every phase passed, 1 otherwise, 2 for a
 bad scenario or system file. See docs/sample-system.md.
 
@@ -659,7 +660,7 @@ class _Session(_Report):
                     if log is not None:
                         index = len(timeline.phases) - 1
                         payload = {"index": index, **dataclasses.asdict(info)}
-                        log.event("Planner/phase", payload, now)
+                        log.event(planner.name, "phase", payload, now)
             vehicle.append(simulator.vehicle_pose)
             if core.limits is not limit_changes[-1].limits:
                 limit_changes.append(LimitChange(now, core.limits))

@@ -306,7 +306,7 @@ class DistributedSession(_Report):
             for info in timeline.add(values):
                 if log is not None:
                     payload = {"index": len(timeline.phases) - 1, **dataclasses.asdict(info)}
-                    log.event(f"{names['Planner']}/phase", payload, sample.received)
+                    log.event(names["Planner"], "phase", payload, sample.received)
 
         def on_phase(sample: Any) -> None:
             nonlocal phase_value
@@ -541,6 +541,7 @@ class DistributedSession(_Report):
                 "stamps": "arrival time at the observer, seconds since the launch",
             },
             layouts=layouts_by_type(types, self.robot),
+            namespace=self.namespace,
         )
         self.files.append(log.path)
         return log

@@ -1,24 +1,29 @@
-"""The run log: every value written on every data port of a system, in an MCAP file.
+"""The run log: every value written on every data port of a system, as a rosbag2 MCAP file.
 
-One channel per out-port, topic ``"<component>/<port>"`` (e.g.
-``"RedundancySolutionCore/q_ref_out"``). An in-port receives exactly what the out-port feeding
-it writes (in-process, by reference), so the channel of the out-port is also the record of
-every in-port it feeds; the channel's metadata ``readers`` names them.
+A rosbag2 file in MCAP storage, as ``ros2 bag record -s mcap`` writes it: header profile
+``ros2``; one channel per out-port, named by the ROS 2 name of its DDS topic
+(``/<namespace>/<component>/<port>``, e.g. ``/RedundancySolutionCore/q_ref_out``; the DDS
+topic without ``rt/``, :mod:`redundancy.rtc.dds.naming`); every channel CDR-encoded with a
+``ros2msg`` schema and the channel metadata ``offered_qos_profiles`` (the QoS of the DDS
+transport's writers, in rosbag2's YAML), so ``rosbags`` (``AnyReader``), ``ros2 bag``, Foxglove
+and PlotJuggler open it as it is. An in-port receives exactly what the out-port feeding it
+writes (in-process, by reference), so the channel of the out-port is also the record of every
+in-port it feeds; the channel's metadata ``readers`` names them.
 
-Encoding: the ROS 2 message ``std_msgs/msg/Float64MultiArray`` (schema encoding ``ros2msg``,
-message encoding ``cdr``), so Foxglove, PlotJuggler and ROS 2 tools open the file as it is.
-The message's ``layout`` is empty; the values are the port's, in port units, in the port's
-order. Channel metadata ``fields`` lists them (``name [unit]``, comma-separated) from the port
-layout of :func:`redundancy.model.ports.port_catalog`. The ``TimedDoubleSeq`` stamp ``tm``
-[s] is the message's ``log_time`` and ``publish_time`` [ns]. A CDR message is the 4-byte
-encapsulation header, three ``uint32`` (dimension count 0, ``data_offset`` 0, value count n),
-4 bytes of padding and n little-endian float64: the values start at byte 20, hence::
+Port values: the ROS 2 message ``std_msgs/msg/Float64MultiArray``. The message's ``layout`` is
+empty; the values are the port's, in port units, in the port's order. Channel metadata
+``fields`` lists them (``name [unit]``, comma-separated) from the port layout of
+:func:`redundancy.model.ports.port_catalog`. The ``TimedDoubleSeq`` stamp ``tm`` [s] is the
+message's ``log_time`` and ``publish_time`` [ns]. A CDR message is the 4-byte encapsulation
+header, three ``uint32`` (dimension count 0, ``data_offset`` 0, value count n), 4 bytes of
+padding and n little-endian float64: the values start at byte 20, hence::
 
     from mcap.reader import make_reader; import numpy as np
     q = np.array([np.frombuffer(m.data, "<f8", offset=20) for _, _, m in make_reader(
-        open("log.mcap", "rb")).iter_messages(topics=["RedundancySolutionCore/q_ref_out"])])
+        open("log.mcap", "rb")).iter_messages(topics=["/RedundancySolutionCore/q_ref_out"])])
 
-Events (a phase of the planner starting) go to JSON channels (``message_encoding`` ``json``).
+Events (a phase of the planner starting, topic ``/<namespace>/Planner/phase``): the ROS 2
+message ``std_msgs/msg/String`` whose ``data`` is the event as JSON.
 
 An observer in another process (``redundancy run --distributed``) logs what it receives:
 :meth:`McapLog.of_ports` makes the channels from a list of ``Component.port`` names (the
@@ -39,11 +44,44 @@ from mcap.writer import CompressionType, Writer
 
 from redundancy.model.ports import PortCatalog, PortLayout, port_catalog
 from redundancy.rtc import OutPort, System, SystemDescription
+from redundancy.rtc.dds.naming import data_topic, ros_name
 
-__all__ = ["FLOAT64_MULTIARRAY", "VALUES_OFFSET", "McapLog", "decode_values", "encode_values"]
+__all__ = [
+    "FLOAT64_MULTIARRAY",
+    "OFFERED_QOS_PROFILES",
+    "STRING",
+    "VALUES_OFFSET",
+    "McapLog",
+    "decode_string",
+    "decode_values",
+    "encode_string",
+    "encode_values",
+    "ros_topic",
+]
 
 FLOAT64_MULTIARRAY = "std_msgs/msg/Float64MultiArray"
 """The ROS 2 message type of every port channel."""
+STRING = "std_msgs/msg/String"
+"""The ROS 2 message type of the event channels (JSON in ``data``)."""
+OFFERED_QOS_PROFILES = """\
+- history: keep_last
+  depth: 1
+  reliability: reliable
+  durability: transient_local
+  deadline:
+    sec: 9223372036
+    nsec: 854775807
+  lifespan:
+    sec: 9223372036
+    nsec: 854775807
+  liveliness: automatic
+  liveliness_lease_duration:
+    sec: 9223372036
+    nsec: 854775807
+  avoid_ros_namespace_conventions: false
+"""
+"""Channel metadata ``offered_qos_profiles`` (rosbag2's YAML): the QoS of the DDS transport's
+data writers (reliable, transient local, keep last 1; deadline, lifespan and lease infinite)."""
 
 VALUES_OFFSET = 20
 """Byte offset of the first float64 in a port message (see the module documentation)."""
@@ -63,8 +101,28 @@ string label
 uint32 size
 uint32 stride
 """
+_STRING_SCHEMA = "string data\n"
 _HEADER = b"\x00\x01\x00\x00"  # CDR, little endian
 _STRUCTS: dict[int, struct.Struct] = {}
+
+
+def ros_topic(namespace: str, component: str, port: str) -> str:
+    """The ROS 2 topic name ``/<namespace>/<component>/<port>`` of a port (its DDS topic
+    without ``rt/``)."""
+    return ros_name(data_topic(namespace, component, port))
+
+
+def encode_string(text: str) -> bytes:
+    """The CDR bytes of a ``std_msgs/msg/String``: header, uint32 length with the NUL, UTF-8
+    bytes, NUL."""
+    data = text.encode("utf-8") + b"\x00"
+    return _HEADER + struct.pack("<I", len(data)) + data
+
+
+def decode_string(data: bytes) -> str:
+    """The text of a message written by :func:`encode_string`."""
+    (n,) = struct.unpack_from("<I", data, 4)
+    return data[8 : 8 + n - 1].decode("utf-8")
 
 
 def encode_values(values: tuple[float, ...]) -> bytes:
@@ -106,6 +164,7 @@ class McapLog:
             a port it does not know gets no ``fields``).
         metadata: written once as the MCAP metadata record ``"run"``.
         layouts: layouts of ports the catalog does not know, by ``'Component.port'``.
+        namespace: the DDS namespace of the topic names (empty: none).
 
     Calling the log (``log(now)``, an execution context's step listener) writes, for every
     out-port written since the previous call, its newest sample. A port written twice within
@@ -120,12 +179,15 @@ class McapLog:
         catalog: PortCatalog | None = None,
         metadata: Mapping[str, str] | None = None,
         layouts: Mapping[str, PortLayout] | None = None,
+        namespace: str = "",
     ) -> None:
         self.path = Path(path)
+        self.namespace = namespace
+        ros_topic(namespace, "C", "p")  # an invalid namespace fails here, before any file
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._stream: IO[bytes] = self.path.open("wb")
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
-        self._writer.start(library="redundancy")
+        self._writer.start(profile="ros2", library="redundancy")
         if metadata:
             self._writer.add_metadata("run", dict(metadata))
         self._catalog = catalog if catalog is not None else port_catalog()
@@ -136,7 +198,8 @@ class McapLog:
         self._channels: list[_Channel] = []
         self._by_path: dict[str, _Channel] = {}
         self.topics: list[str] = []
-        self._json_channels: dict[str, int] = {}
+        self._event_channels: dict[str, int] = {}
+        self._string_schema = 0
         self.messages = 0
         self._closed = False
         if system is None:
@@ -163,13 +226,16 @@ class McapLog:
         catalog: PortCatalog | None = None,
         metadata: Mapping[str, str] | None = None,
         layouts: Mapping[str, PortLayout] | None = None,
+        namespace: str = "",
     ) -> McapLog:
         """A log of the out-ports ``ports`` (``'Component.port'``) of the system file
         ``description``, fed by :meth:`write` (an observer in another process).
 
         ``types`` gives the component type by name (for the catalog's layouts; default: the
         file's)."""
-        log = cls(path, None, catalog=catalog, metadata=metadata, layouts=layouts)
+        log = cls(
+            path, None, catalog=catalog, metadata=metadata, layouts=layouts, namespace=namespace
+        )
         kinds = {spec.name: spec.type_name for spec in description.components}
         kinds.update(types or {})
         readers: dict[str, list[str]] = {}
@@ -191,8 +257,13 @@ class McapLog:
         lookup: tuple[str, str],
         port: OutPort[Any] | None,
     ) -> None:
-        topic = f"{component}/{port_name}"
-        info = {"component": component, "port": port_name, "readers": ", ".join(readers)}
+        topic = ros_topic(self.namespace, component, port_name)
+        info = {
+            "component": component,
+            "port": port_name,
+            "readers": ", ".join(readers),
+            "offered_qos_profiles": OFFERED_QOS_PROFILES,
+        }
         layout = self._layouts.get(f"{component}.{port_name}")
         fields = (
             ", ".join(f"{name} [{unit}]" for name, unit in layout.items())
@@ -232,16 +303,22 @@ class McapLog:
             add(channel.id, stamp, encode_values(value.data), stamp)
             self.messages += 1
 
-    def event(self, topic: str, payload: Mapping[str, Any], now: float) -> None:
-        """Write ``payload`` as JSON on ``topic`` at time ``now`` [s] (channel made on first
-        use, schema-less JSON)."""
-        channel_id = self._json_channels.get(topic)
+    def event(self, component: str, name: str, payload: Mapping[str, Any], now: float) -> None:
+        """Write ``payload`` as JSON in a ``std_msgs/msg/String`` on the topic
+        ``/<namespace>/<component>/<name>`` at time ``now`` [s] (channel made on first use)."""
+        key = f"{component}/{name}"
+        channel_id = self._event_channels.get(key)
         if channel_id is None:
-            schema = self._writer.register_schema(topic, "jsonschema", b'{"type": "object"}')
-            channel_id = self._writer.register_channel(topic, "json", schema)
-            self._json_channels[topic] = channel_id
+            if not self._string_schema:
+                self._string_schema = self._writer.register_schema(
+                    STRING, "ros2msg", _STRING_SCHEMA.encode("utf-8")
+                )
+            topic = ros_topic(self.namespace, component, name)
+            info = {"component": component, "offered_qos_profiles": OFFERED_QOS_PROFILES}
+            channel_id = self._writer.register_channel(topic, "cdr", self._string_schema, info)
+            self._event_channels[key] = channel_id
             self.topics.append(topic)
-        data = json.dumps(dict(payload)).encode("utf-8")
+        data = encode_string(json.dumps(dict(payload)))
         self._writer.add_message(channel_id, _ns(now), data, _ns(now))
         self.messages += 1
 

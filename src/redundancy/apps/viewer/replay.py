@@ -1,11 +1,13 @@
 """Playing back a recorded run: the ``log.mcap`` that ``redundancy run`` writes.
 
-The log's layout is the one of :mod:`redundancy.apps.report.mcap_log`: one channel per
-out-port, topic ``"<component>/<port>"``, ``std_msgs/msg/Float64MultiArray`` in CDR (the
-values from byte 20, port units), the stamp as ``log_time`` [ns]; channel metadata
-``readers`` names the in-ports the out-port fed; the planner's phases on the JSON channel
-``Planner/phase``; the run's metadata (``scenario``, ``control_period_s``) as the metadata
-record ``run``.
+The log's layout is the one of :mod:`redundancy.apps.report.mcap_log` (a rosbag2 MCAP file):
+one channel per out-port, topic ``"/<namespace>/<component>/<port>"``,
+``std_msgs/msg/Float64MultiArray`` in CDR (the values from byte 20, port units), the stamp as
+``log_time`` [ns]; channel metadata ``readers`` names the in-ports the out-port fed; the
+planner's phases as JSON in the ``std_msgs/msg/String`` channel ``/<namespace>/Planner/phase``;
+the run's metadata (``scenario``, ``control_period_s``) as the metadata record ``run``. Logs of
+earlier versions (topics ``"<component>/<port>"``, phases on a JSON channel) play as well.
+Topics are matched without their namespace.
 
 What the viewer shows is found by the in-port each channel fed (``readers``), so a log of a
 system with other component names plays as well, with the sample system's topics as the
@@ -32,6 +34,7 @@ from __future__ import annotations
 
 import json
 import math
+import struct
 import threading
 import time
 from dataclasses import dataclass, field
@@ -65,6 +68,7 @@ ROLES: dict[str, tuple[str | None, str]] = {
 }
 """How each value the viewer shows is found in a log (module documentation)."""
 PHASE_TOPIC = "Planner/phase"
+STRING = "std_msgs/msg/String"
 VALUES_OFFSET = 20
 """Byte offset of the first float64 in a port message (``report.mcap_log``)."""
 
@@ -105,11 +109,22 @@ def _decode(data: bytes) -> tuple[float, ...]:
     try:
         from redundancy.apps.report.mcap_log import decode_values
     except ImportError:  # the format is documented; decode it here
-        import struct
-
         (n,) = struct.unpack_from("<I", data, 12)
         return struct.unpack_from(f"<{n}d", data, VALUES_OFFSET)
     return decode_values(data)
+
+
+def _decode_string(data: bytes) -> str:
+    """The text of a ``std_msgs/msg/String`` CDR message (header, uint32 length with the NUL,
+    bytes)."""
+    (n,) = struct.unpack_from("<I", data, 4)
+    return data[8 : 8 + n - 1].decode("utf-8")
+
+
+def _relative(topic: str) -> str:
+    """``"<component>/<port>"`` of a topic ``"/<namespace>/<component>/<port>"`` (or of an
+    earlier version's ``"<component>/<port>"``)."""
+    return "/".join(topic.strip("/").split("/")[-2:])
 
 
 def _phase_label(payload: dict[str, Any]) -> str:
@@ -138,17 +153,22 @@ def read_recording(source: str | Path) -> Recording:
     try:
         with path.open("rb") as stream:
             reader = make_reader(stream)
-            for _schema, channel, message in reader.iter_messages(log_time_order=True):
+            for schema, channel, message in reader.iter_messages(log_time_order=True):
                 t = message.log_time * 1e-9
-                if channel.message_encoding == "json":
-                    if channel.topic == PHASE_TOPIC:
+                name = _relative(channel.topic)
+                if channel.message_encoding == "json":  # logs of earlier versions
+                    if name == PHASE_TOPIC:
                         phases.append((t, _phase_label(json.loads(message.data))))
                     continue
                 if channel.message_encoding != "cdr":
                     continue
+                if schema is not None and schema.name == STRING:
+                    if name == PHASE_TOPIC:
+                        phases.append((t, _phase_label(json.loads(_decode_string(message.data)))))
+                    continue
                 if channel.id not in rows:
                     rows[channel.id] = ([], [])
-                    topics[channel.id] = channel.topic
+                    topics[channel.id] = name
                     text = dict(channel.metadata).get("readers", "")
                     readers[channel.id] = [r.strip() for r in text.split(",") if r.strip()]
                 stamps, values = rows[channel.id]
@@ -158,7 +178,7 @@ def read_recording(source: str | Path) -> Recording:
             for record in make_reader(stream).iter_metadata():
                 if record.name == "run":
                     metadata.update(record.metadata)
-    except (McapError, ValueError, OSError) as error:
+    except (McapError, ValueError, OSError, struct.error) as error:
         raise ReplayError(f"{path}: not a readable MCAP log: {error}") from error
     series: dict[str, Series] = {}
     for role, (fed, fallback) in ROLES.items():
