@@ -56,7 +56,10 @@ limits, offsets, O, and the count of calls served) to that file after every acce
 ``RedundancyConfig`` call, and restores it in ``on_initialize`` when the file exists: a core
 process restarted in a running system continues with the configuration the planner set
 (``redundancy run --distributed`` uses ``logs/RedundancySolutionCore.state.json``). Held
-control points are latched again where the robot is.
+control points are latched again where the robot is. A file that is corrupt (not JSON, larger
+than 1 MB, nested too deep) or hostile (a value a service call would refuse, an O beyond the
+plausible vehicle range, a field of the wrong type) is refused as a whole: the core starts with
+the defaults and logs a warning that says so and why.
 
 **Warm-up.** ``on_initialize`` runs a start-up cycle on a scratch core, so that the
 compiled cycle is loaded (≈ 0.5 s from numba's cache in a fresh process) before the first
@@ -77,7 +80,7 @@ import numpy as np
 import numpy.typing as npt
 
 from redundancy.core import CycleOutput, RedundancySolutionCore
-from redundancy.core.types import RedundantAxesMask, RedundantLimit, ReturnID
+from redundancy.core.types import RedundantAxesMask, RedundantLimit, ReturnCode, ReturnID
 from redundancy.model import RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog
 from redundancy.rtc import Component, InPort, OutPort, Parameter, register_component
@@ -97,6 +100,10 @@ __all__ = [
 FloatArray = npt.NDArray[np.float64]
 
 INTERFACE = "RedundancyConfig"
+MAX_STATE_FILE_BYTES = 1 << 20
+"""A saved service state is about 2 kB; a larger file is refused unread."""
+MAX_CONFIG_CALLS = 2**53
+"""A ``config_calls`` beyond it (or negative, or not a number) restores as 0."""
 """The interface name of the ``toRedundancy`` service port (spec §2)."""
 
 STALE_BITS = {"q_cur_in": 1, "xyzR_in": 2, "redun_ref_in": 4}
@@ -215,7 +222,8 @@ class ObservedCore(RedundancySolutionCore):
         reply = super().restore_service_state(state)
         if reply.id == 0:
             calls = state.get("config_calls", 0)
-            self.config_calls = int(calls) if isinstance(calls, int | float) else 0
+            plausible = isinstance(calls, int | float) and 0 <= calls <= MAX_CONFIG_CALLS
+            self.config_calls = int(calls) if plausible else 0
         return reply
 
 
@@ -311,13 +319,18 @@ class RedundancySolutionCoreComponent(Component):
         if not path.is_file():
             return
         try:
+            if path.stat().st_size > MAX_STATE_FILE_BYTES:
+                raise ValueError(f"larger than {MAX_STATE_FILE_BYTES} bytes")
             state = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as error:
+        except (OSError, ValueError, RecursionError) as error:
             self.logger.warning(
                 "%s: cannot read %s (%s): starting with the defaults", self.name, path, error
             )
             return
-        reply = self.core.restore_service_state(state) if isinstance(state, dict) else None
+        try:
+            reply = self.core.restore_service_state(state) if isinstance(state, dict) else None
+        except Exception as error:  # a hostile file must not stop the core: the defaults
+            reply = ReturnID(ReturnCode.BAD_ARGUMENT, f"{type(error).__name__}: {error}")
         if reply is None or reply.id != 0:
             why = reply.comment if reply is not None else "not a JSON object"
             self.logger.warning(
