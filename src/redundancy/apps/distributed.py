@@ -53,8 +53,10 @@ READY_TIMEOUT_S = 60.0
 """Default time allowed for every process to build and activate its component [s]."""
 WAIT_PEERS_S = 30.0
 """Default time a process waits for its peers before activating anyway [s]."""
-SHUTDOWN_GRACE_S = 5.0
-"""Default time a process gets to stop after SIGTERM before it is killed [s]."""
+SHUTDOWN_GRACE_S = 20.0
+"""Default time a process gets to stop after SIGTERM before it is killed [s]: a clean stop
+takes well under a second, but on a fully loaded machine (load 7 on 2 CPUs) a process that had
+logged its stop was seen to need more than 5 s to close DDS and exit."""
 
 WARM_UP = "redundancy.apps.distributed:warm_up"
 """The ``--setup`` of :func:`warm_up`."""
@@ -414,7 +416,7 @@ class Launch:
         system_file: str | Path,
         namespace: str = "",
         *,
-        shutdown_timeout_s: float = 5.0,
+        shutdown_timeout_s: float = SHUTDOWN_GRACE_S,
         **options: Any,
     ) -> None:
         self.system_file = system_file
