@@ -180,7 +180,7 @@ def test_the_panels_service_calls_change_the_remote_core(
             True,
         )
 
-    wait_until(right_held, timeout=2.0, what="state_out to show the new mode")
+    wait_until(right_held, timeout=LOADED_S, what="state_out to show the new mode")
     viewer.refresh()
     assert "CP, RIGHT, HOLD" in readout_of(panel.core_state)
     # the mask is on no topic: the session keeps the accepted call's
@@ -208,7 +208,7 @@ def test_the_panels_service_calls_change_the_remote_core(
         x, y, theta = session.snapshot().frame_O
         return math.hypot(x * 1e3 - vx, y * 1e3 - vy) < 1.0 and abs(math.degrees(theta) - vt) < 0.05
 
-    wait_until(frame_at_the_vehicle, timeout=2.0, what="O at the vehicle")
+    wait_until(frame_at_the_vehicle, timeout=LOADED_S, what="O at the vehicle")
     assign(panel.type, "DUAL")
     assign(panel.hold, False)
     panel._select_mode()
@@ -258,10 +258,10 @@ def test_a_process_that_stops_is_reported(system: tuple[Viewer, dict[str, Any]])
     assert set(codes.values()) == {0}, codes
     wait_until(
         lambda: "RedundancySolutionCore: its process left" in session.snapshot().problems,
-        timeout=5.0,
+        timeout=LOADED_S,
         what="the core's process to be reported gone",
     )
-    wait_until(lambda: not session.snapshot().playing, timeout=3.0, what="state_out to age")
+    wait_until(lambda: not session.snapshot().playing, timeout=LOADED_S, what="state_out to age")
     reply = session.call("reset_original_frame")
     assert reply.id == -1 and "ServiceUnavailable" in reply.comment
 
