@@ -31,6 +31,9 @@ FLAGS = [
     "--enable-unsafe-swiftshader",
 ]
 WIDTH, HEIGHT = 1400, 900
+PAGE_TIMEOUT_MS = 90_000
+"""How long a page action may wait [ms]: software WebGL on a fully loaded 2-CPU machine took
+more than 20 s to show the panel once (Playwright returns as soon as it is there)."""
 
 requires_chromium = pytest.mark.skipif(
     not CHROMIUM.exists(), reason="Debian's chromium is not installed (.ci/run installs it)"
@@ -93,6 +96,7 @@ def open_browser() -> Iterator[Any]:
             headless=True,
             viewport={"width": WIDTH, "height": HEIGHT},
         )
+        context.set_default_timeout(PAGE_TIMEOUT_MS)
         yield context
         context.close()
 
@@ -104,6 +108,6 @@ def open_page(context: Any, url: str, requests: list[str] | None = None) -> Any:
     if requests is not None:
         page.on("request", lambda request: requests.append(request.url))
     page.goto(url)
-    page.get_by_role("button", name="Select mode").wait_for(timeout=20_000)
+    page.get_by_role("button", name="Select mode").wait_for(timeout=PAGE_TIMEOUT_MS)
     page.add_style_tag(content=".mantine-Notification-root { display: none !important; }")
     return page

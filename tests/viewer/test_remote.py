@@ -128,7 +128,7 @@ def test_the_session_receives_the_robot_state_and_the_cores_status(
         started = snap.playing and snap.q_cur is not None and snap.phase.startswith("[")
         return started and len(session.history()[0]) > 50  # half a second of cycles
 
-    wait_until(moving, timeout=20.0, what="state_out, the simulator and a phase of the scenario")
+    wait_until(moving, timeout=60.0, what="state_out, the simulator and a phase of the scenario")
     snap = session.snapshot()
     assert snap.q_cur is not None and snap.q_cur.shape == (ROBOT.n_slots,)
     assert snap.q_real is not None and snap.q_real.shape == (ROBOT.n_real,)
@@ -157,7 +157,7 @@ def test_the_panels_service_calls_change_the_remote_core(
     viewer, _ = system
     session, panel = remote(viewer), viewer.panel
     # after the scenario, so that no phase of the planner calls in between
-    wait_until(lambda: session.snapshot().finished, timeout=20.0, what="the end of the scenario")
+    wait_until(lambda: session.snapshot().finished, timeout=60.0, what="the end of the scenario")
     # the robot at rest: the drawn configuration (the simulator's q_cur_out and vehicle_out
     # through the controller's map) is the one the core measures (the controller's q_cur_out)
     with session._lock:

@@ -122,6 +122,8 @@ class DistributedRun:
         planner: the newest ``phase_out`` value of the planner (phase index, scenario time
             [s], finished, calls, rejected calls; ``None`` before any).
         restarts: component names, once per restart.
+        outage_s: wall time [s] from each :meth:`kill` to the end of its :meth:`restart` (the
+            new process active), summed: the run waits that much longer for the planner.
     """
 
     processes: dict[str, subprocess.Popen[bytes]]
@@ -132,7 +134,9 @@ class DistributedRun:
     launch_args: dict[str, Any]
     planner: list[float] | None = None
     restarts: list[str] = field(default_factory=list)
+    outage_s: float = 0.0
     _expected_exits: set[str] = field(default_factory=set)
+    _down_since: dict[str, float] = field(default_factory=dict)
 
     @property
     def now(self) -> float:
@@ -143,6 +147,7 @@ class DistributedRun:
         """Kill the process of component ``name`` (SIGKILL: no clean stop, as a crash)."""
         process = self.processes[name]
         self._expected_exits.add(name)
+        self._down_since.setdefault(name, time.perf_counter())
         process.kill()
         process.wait()
 
@@ -150,6 +155,7 @@ class DistributedRun:
         """Start component ``name`` again in a new process (stopping the old one if it still
         runs), on the same namespace and time base; returns once it is active. The others are
         not touched."""
+        began = time.perf_counter()
         old = self.processes[name]
         if old.poll() is None:
             self.kill(name)
@@ -157,6 +163,7 @@ class DistributedRun:
         self.processes[name] = started[name]
         self._expected_exits.discard(name)
         self.restarts.append(name)
+        self.outage_s += time.perf_counter() - self._down_since.pop(name, began)
 
     def exited(self) -> dict[str, int]:
         """Processes that exited unexpectedly (not through :meth:`kill`): their exit codes."""
@@ -359,7 +366,8 @@ class DistributedSession(_Report):
                     break
                 if (
                     first_cycle is not None
-                    and time.perf_counter() - first_cycle > total_s + 2 * STOP_MARGIN_S
+                    and time.perf_counter() - first_cycle
+                    > total_s + 2 * STOP_MARGIN_S + session.outage_s
                 ):
                     break  # the planner did not finish: reported below
         finally:
