@@ -2,7 +2,7 @@
 
 The core keeps the active coordinates of its last commands in a ring buffer ``history``
 (rows, oldest overwritten first) with ``state = [next row, rows filled]``. These two kernels
-are called once per cycle each: one pass over the stored commands and the active coordinates.
+are called once per cycle each.
 """
 
 from __future__ import annotations
@@ -24,6 +24,14 @@ DEPARTED = 2
 
 
 @njit(cache=True)
+def _equals_row(measured: np.ndarray, row: np.ndarray, active: np.ndarray, exact: float) -> bool:
+    for i in range(active.shape[0]):  # noqa: SIM110 - a plain loop compiles to a plain loop
+        if not abs(measured[active[i]] - row[i]) <= exact:  # NaN never equals
+            return False
+    return True
+
+
+@njit(cache=True)
 def follow_base(
     measured: np.ndarray,
     history: np.ndarray,
@@ -38,29 +46,39 @@ def follow_base(
     nothing is stored); :data:`FOLLOWING` when every active coordinate lies within the range
     the stored commands span in that coordinate, widened by ``slack`` (port units, one per
     active coordinate) — then ``base`` is filled with ``measured`` whose active slots are the
-    latest command's; :data:`DEPARTED` otherwise. NaN is never inside."""
+    latest command's; :data:`DEPARTED` otherwise. NaN is never inside.
+
+    Cost: a sample equal to a stored command (a steady delay, a repeated sample) is found by
+    scanning back from the latest one, each row left at its first differing coordinate; only
+    other samples need the envelope, one pass over the stored rows."""
     size = history.shape[0]
     count = state[1]
     if count < 1:
         return DIRECT
     latest = (state[0] - 1) % size
-    equal = True
-    for i in range(active.shape[0]):
-        if not abs(measured[active[i]] - history[latest, i]) <= exact:
-            equal = False
-            break
-    if equal:
+    if _equals_row(measured, history[latest], active, exact):
         return DIRECT
-    for i in range(active.shape[0]):
-        value = measured[active[i]]
-        lo = history[latest, i]
-        hi = lo
+    inside = False
+    for back in range(1, count):
+        if _equals_row(measured, history[(latest - back) % size], active, exact):
+            inside = True
+            break
+    if not inside:
+        n = active.shape[0]
+        lo = history[latest].copy()
+        hi = lo.copy()
         for back in range(1, count):
-            v = history[(latest - back) % size, i]
-            lo = min(lo, v)
-            hi = max(hi, v)
-        if not (lo - slack[i] <= value <= hi + slack[i]):
-            return DEPARTED
+            row = history[(latest - back) % size]
+            for i in range(n):
+                v = row[i]
+                if v < lo[i]:
+                    lo[i] = v
+                elif v > hi[i]:
+                    hi[i] = v
+        for i in range(n):
+            value = measured[active[i]]
+            if not (lo[i] - slack[i] <= value <= hi[i] + slack[i]):
+                return DEPARTED
     base[:] = measured
     for i in range(active.shape[0]):
         base[active[i]] = history[latest, i]
