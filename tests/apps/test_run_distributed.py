@@ -57,7 +57,8 @@ def test_the_distributed_default_scenario_gives_the_in_process_results(
     tol = inproc.summary["tolerances"]
     assert inproc.summary["transport"] == "inproc"
     assert distributed.summary["transport"] == "dds"
-    assert distributed.status == 0, distributed.summary.get("failed_components")
+    why = {p.name: p.failures for p in distributed.phases if not p.passed}
+    assert distributed.status == 0, (distributed.summary.get("failed_components"), why)
     assert len(distributed.phases) == len(inproc.phases) == 14
     for mine, theirs in zip(distributed.phases, inproc.phases, strict=True):
         assert (mine.name, mine.function, mine.type, mine.mode) == (

@@ -41,7 +41,9 @@ requires_chromium = pytest.mark.skipif(
 """Mark of the browser tests: skipped where ``/usr/bin/chromium`` is missing."""
 
 
-def wait_until(condition: Callable[[], bool], timeout: float = 10.0, what: str = "") -> None:
+def wait_until(condition: Callable[[], bool], timeout: float = 60.0, what: str = "") -> None:
+    """Poll ``condition`` until it holds; fail after ``timeout`` [s], a bound that holds on a
+    fully loaded machine (a page with software WebGL once needed more than 10 s there)."""
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
