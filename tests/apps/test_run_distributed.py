@@ -101,6 +101,8 @@ def test_the_distributed_summary_names_the_processes(
     assert summary["overruns"] == sum(s["overruns"] for s in stats)
     assert summary["dropped_cycles"] == sum(s["dropped_cycles"] for s in stats)
     assert summary["jitter"] is None
+    for s in stats:  # real-time scheduling where the machine permits it, else said so
+        assert s["scheduling"].startswith(("SCHED_FIFO priority 10", "nice -10", "normal"))
     for name in COMPONENTS:
         assert (out / "logs" / f"{name}.log").is_file()
     assert sorted(p.name for p in (out / "plots").glob("*.png"))

@@ -191,6 +191,15 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="with --align: step at F·period into each period instead (0 ≤ F < 1)",
     )
     parser.add_argument(
+        "--rt-priority",
+        type=int,
+        default=None,
+        metavar="N",
+        help="run with real-time scheduling (SCHED_FIFO priority N, 1-99) so that other work on "
+        "the machine cannot delay the cycles; where that is not permitted, a raised nice "
+        "value, else the normal priority (the log says which). Default: normal scheduling",
+    )
+    parser.add_argument(
         "--jitter",
         type=jitter_model,
         default=None,
@@ -277,6 +286,24 @@ def _load_setup(spec: str) -> Callable[[Component], object]:
     return setup
 
 
+def raise_priority(priority: int) -> str:
+    """Real-time scheduling for this process (SCHED_FIFO at ``priority``, clamped to 1–99); where
+    that is refused, nice −10; else nothing. What it got, for the log. Linux keeps 5 % of every
+    second for other work (``kernel.sched_rt_runtime_us``), so a runaway cycle cannot lock the
+    machine."""
+    level = max(1, min(99, int(priority)))
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(level))
+        return f"SCHED_FIFO priority {level}"
+    except (AttributeError, OSError) as error:
+        fifo_error = error
+    try:
+        os.setpriority(os.PRIO_PROCESS, 0, -10)
+        return f"nice -10 (SCHED_FIFO refused: {fifo_error})"
+    except (AttributeError, OSError) as error:
+        return f"normal priority (SCHED_FIFO refused: {fifo_error}; nice refused: {error})"
+
+
 def jitter_model(text: str) -> JitterModel:
     """``--jitter``: a :class:`~redundancy.rtc.jitter.JitterModel` text."""
     from redundancy.rtc.jitter import JitterModel
@@ -333,6 +360,8 @@ def run(args: argparse.Namespace) -> int:
     )
     log = logging.getLogger("redundancy.component")
     prefix = f"redundancy component {name}"
+    if args.rt_priority is not None:  # before DDS starts its threads: they inherit it
+        log.info("scheduling: %s", raise_priority(args.rt_priority))
     try:
         params = parse_params(args.param)
         for module in args.imports or DEFAULT_IMPORTS:

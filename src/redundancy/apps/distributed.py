@@ -90,6 +90,7 @@ def component_command(
     align: bool = False,
     slot: float | None = None,
     jitter: str | None = None,
+    rt_priority: int | None = None,
     service_timeout_s: float | None = None,
     imports: Sequence[str] = (),
     setup: str | None = None,
@@ -117,6 +118,8 @@ def component_command(
                 command += ["--slot", repr(float(slot))]
     if jitter is not None:
         command += ["--jitter", jitter]
+    if rt_priority is not None:
+        command += ["--rt-priority", str(int(rt_priority))]
     if service_timeout_s is not None:
         command += ["--timeout", repr(float(service_timeout_s))]
     for key, value in (params or {}).items():
@@ -155,6 +158,7 @@ def launch(
     align: bool = False,
     slots: Mapping[str, float] | None = None,
     jitter: str | None = None,
+    rt_priority: int | None = None,
     service_timeout_s: float | None = None,
     imports: Sequence[str] = (),
     setup: Mapping[str, str] | None = None,
@@ -186,6 +190,7 @@ def launch(
             execution order, each in its slot of the period.
         jitter: a :class:`~redundancy.rtc.jitter.JitterModel` text (``--jitter``) for every
             process (each component draws its own stream of the seed).
+        rt_priority: ``--rt-priority`` for every process (real-time scheduling where permitted).
         slots: with ``align``, the slot of some components (``--slot``: a fraction of the
             period) instead of the uniform one.
         service_timeout_s: service-call time-out of every process.
@@ -241,6 +246,7 @@ def launch(
                 align=align,
                 slot=(slots or {}).get(name),
                 jitter=jitter,
+                rt_priority=rt_priority,
                 service_timeout_s=service_timeout_s,
                 imports=imports,
                 setup=(setup or {}).get(name),
@@ -341,13 +347,15 @@ class ProcessStats:
     """What a ``redundancy component`` process reported when it stopped (its log's last
     line): ``steps``, ``overruns`` (steps that ended after the next one should have started)
     and ``worst_overrun_ms``; ``dropped_cycles``: cycles dropped after a stall to keep the
-    shared time base; ``injected``: the events of ``--jitter`` by kind (empty without it)."""
+    shared time base; ``injected``: the events of ``--jitter`` by kind (empty without it);
+    ``scheduling``: what ``--rt-priority`` obtained (empty without it)."""
 
     steps: int
     overruns: int
     worst_overrun_ms: float
     dropped_cycles: int = 0
     injected: dict[str, int] = field(default_factory=dict)
+    scheduling: str = ""
 
 
 def process_stats(log_dir: str | Path, names: Iterable[str]) -> dict[str, ProcessStats]:
@@ -361,6 +369,7 @@ def process_stats(log_dir: str | Path, names: Iterable[str]) -> dict[str, Proces
         r"stopped .*: (\d+) steps, (\d+) overruns \(worst ([0-9.]+) ms\)(?:, (\d+) cycles dropped)?"
     )
     jitter = re.compile(r"injected jitter events: (\{.*\})")
+    scheduling = re.compile(r"redundancy.component: scheduling: (.*)$", re.MULTILINE)
     found: dict[str, ProcessStats] = {}
     for name in names:
         try:
@@ -372,8 +381,14 @@ def process_stats(log_dir: str | Path, names: Iterable[str]) -> dict[str, Proces
             steps, overruns, worst, dropped = matches[-1]
             events = jitter.findall(text)
             injected = {str(k): int(v) for k, v in json.loads(events[-1]).items()} if events else {}
+            got = scheduling.findall(text)
             found[name] = ProcessStats(
-                int(steps), int(overruns), float(worst), int(dropped or 0), injected
+                int(steps),
+                int(overruns),
+                float(worst),
+                int(dropped or 0),
+                injected,
+                got[-1].strip() if got else "",
             )
     return found
 

@@ -94,6 +94,10 @@ periods (an input renewed every cycle is never stale)."""
 Echo = Callable[[str], None]
 
 
+DEFAULT_RT_PRIORITY = 10
+"""SCHED_FIFO priority of a distributed run's processes (low among real-time priorities)."""
+
+
 @dataclass(frozen=True)
 class RunOptions:
     """What :func:`run_scenario` does.
@@ -116,6 +120,9 @@ class RunOptions:
         jitter: seeded late, skipped, doubled and overrunning cycles injected into every
             component (in-process: the execution context; distributed: each process's), for
             tests and benchmarks of the system under load; ``None``: none.
+        rt_priority: a distributed run's processes ask for real-time scheduling at this
+            SCHED_FIFO priority (``redundancy component --rt-priority``; a nice value or normal
+            scheduling where that is refused); 0: normal scheduling.
         supervise: called after every poll of a distributed run with the
             :class:`~redundancy.apps.run_distributed.DistributedRun` (tests: kill and restart
             processes, watch the ports).
@@ -136,6 +143,7 @@ class RunOptions:
     namespace: str | None = None
     supervise: Callable[[DistributedRun], None] | None = None
     jitter: JitterModel | None = None
+    rt_priority: int = DEFAULT_RT_PRIORITY
 
 
 @dataclass
@@ -217,6 +225,15 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "'redundancy view --distributed --namespace NS' attaches to it",
     )
     parser.add_argument(
+        "--rt-priority",
+        type=int,
+        default=DEFAULT_RT_PRIORITY,
+        metavar="N",
+        help="with --distributed: the processes ask for real-time scheduling (SCHED_FIFO "
+        f"priority N; a nice value or normal scheduling where refused); 0: normal "
+        f"(default: {DEFAULT_RT_PRIORITY})",
+    )
+    parser.add_argument(
         "--jitter",
         type=jitter_model,
         default=None,
@@ -252,6 +269,7 @@ def run(args: argparse.Namespace) -> int:
         distributed=args.distributed,
         namespace=args.namespace,
         jitter=args.jitter,
+        rt_priority=args.rt_priority,
     )
     if args.namespace is not None:
         if not args.distributed:

@@ -288,6 +288,7 @@ class DistributedSession(_Report):
             "align": True,
             "slots": {self.names[kind]: fraction for kind, fraction in SAMPLE_SLOTS.items()},
             "jitter": options.jitter.to_text() if options.jitter is not None else None,
+            "rt_priority": options.rt_priority or None,
         }
         total_s = float(self.scenario.total_duration_s)
         bar = progress_bar(options, self.scenario.name, total_s)
