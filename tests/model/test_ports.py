@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from redundancy.model import RobotDescription, SlotKind, load_robot
-from redundancy.model.description import DATA_DIR
+from redundancy.model.loader import DATA_DIR
 from redundancy.model.ports import (
     Component,
     Direction,
@@ -313,9 +313,9 @@ def test_layouts_are_derived_from_another_description(tmp_path: Path) -> None:
     doc = yaml.safe_load((DATA_DIR / "smartpal5.yaml").read_text())
     doc["urdf"] = str((DATA_DIR / doc["urdf"]).resolve())
     doc["name"] = "NeckFirst"
-    slots = doc["virtual_slots"]
-    doc["virtual_slots"] = slots[-3:] + slots[:-3]
-    doc["real_slots"] = doc["real_slots"][::-1]
+    slots = doc["q_ports"]
+    doc["q_ports"] = slots[-3:] + slots[:-3]
+    doc["real_joints"] = doc["real_joints"][::-1]
     path = tmp_path / "neck_first.yaml"
     path.write_text(yaml.safe_dump(doc))
     other = load_robot(path)

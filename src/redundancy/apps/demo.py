@@ -232,11 +232,14 @@ def print_robot(robot: RobotDescription, write: Writer) -> None:
         write, f"Redundant axes (redun_ref_in / redun_cur_out, {len(axes)}): {', '.join(axes)}"
     )
     v = robot.vehicle
-    write(
-        f"Vehicle: planar x, y, θ; at most {v.max_speed * 1e3:.0f} mm/s (norm of x, y) and "
-        f"{math.degrees(v.max_yaw_rate):.0f} deg/s; drive {v.drive_kind} "
-        f"({len(v.wheels)} wheels)"
-    )
+    if v is None:
+        write("Base: fixed")
+    else:
+        write(
+            f"Vehicle: planar x, y, θ; at most {v.max_speed * 1e3:.0f} mm/s (norm of x, y) and "
+            f"{math.degrees(v.max_yaw_rate):.0f} deg/s; drive {v.drive_kind} "
+            f"({len(v.wheels)} wheels)"
+        )
     arms = ", ".join(
         f"{a.name} (S {a.shoulder}, E {a.elbow}, W {a.wrist}, hand {a.hand})"
         for a in robot.arms.values()

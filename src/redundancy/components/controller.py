@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ..model.description import RobotDescription, load_robot
+from ..model import RobotDescription, load_robot
 from ..model.ports import PortLayout, TimedDoubleSeq, from_si, port_catalog, to_si, validate
 from ..rtc import Component, InPort, Parameter, register_component
 from .controller_model import ControllerCore

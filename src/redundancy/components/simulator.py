@@ -156,7 +156,7 @@ class SimulatorComponent(Component):
         self.vehicle_out = self.add_out_port("vehicle_out", TimedDoubleSeq)
         self.drive = OmniDrive.from_robot(self.robot)
         self._wheels = np.array(
-            [self._real_slot_of(w.joint) for w in self.robot.vehicle.wheels], dtype=np.intp
+            [self._real_slot_of(w.joint) for w in self.drive.wheels], dtype=np.intp
         )
         self._engine: Simulator | None = None
         self._hooks: list[StepHook] = []

@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from ..model.description import RobotDescription, SlotKind, load_robot
+from ..model import RobotDescription, SlotKind, load_robot
 from ..model.ports import (
     PortLayout,
     TimedDoubleSeq,

@@ -107,10 +107,11 @@ class OmniDrive:
     @classmethod
     def from_robot(cls, robot: RobotDescription) -> OmniDrive:
         """The drive of ``robot.vehicle`` (its drive kind must be an omni drive, ``omni*``)."""
-        kind = robot.vehicle.drive_kind
-        if not kind.startswith("omni"):
+        vehicle = robot.vehicle
+        kind = "fixed base" if vehicle is None else vehicle.drive_kind
+        if vehicle is None or not kind.startswith("omni"):
             raise ValueError(f"{robot.name}: drive kind {kind!r} is not an omni-wheel drive")
-        return cls(robot.vehicle.wheels)
+        return cls(vehicle.wheels)
 
     @property
     def n_wheels(self) -> int:

@@ -11,8 +11,8 @@ configuration ``q`` (``nq``) and tangent ``v`` (``nv``). They differ in two ways
 So ``q = config(x)`` is non-linear (cos/sin) and ``v = M x_dot`` is linear with the constant
 tangent map ``M`` (``nv × n``). A Jacobian with respect to ``x`` is Pinocchio's one times ``M``.
 
-Joints that no active coordinate drives (wheels, grippers, neck) are locked at 0 in a reduced
-model: they do not move any control point.
+Joints that no active coordinate drives (wheels, grippers, neck) are locked at the robot's home
+pose (0 where it lists none) in a reduced model: they do not move any control point.
 """
 
 from __future__ import annotations
@@ -91,10 +91,13 @@ class PinocchioModel:
 
 def build_pinocchio_model(robot: RobotDescription) -> PinocchioModel:
     """Build the reduced Pinocchio model of ``robot`` and its coordinate map."""
-    full = pin.buildModelFromUrdf(str(robot.urdf_path))
+    full = robot.build_model()
     driven = {joint for slot in robot.slots if slot.kind.is_active for joint, _ in slot.drives}
     lock = [full.getJointId(name) for name in full.names[1:] if name not in driven]
-    model = pin.buildReducedModel(full, lock, pin.neutral(full))
+    model = pin.buildReducedModel(full, lock, robot.home_configuration(full))
+    arms = list(robot.arms.values())
+    if not all(a.has_swivel for a in arms):
+        raise NotImplementedError(f"{robot.name}: an arm without a swivel is not supported yet")
 
     source, q_index, v_index, coef, continuous = [], [], [], [], []
     tangent = np.zeros((model.nv, robot.n_active))
@@ -130,9 +133,9 @@ def build_pinocchio_model(robot: RobotDescription) -> PinocchioModel:
         trunk_joint=int(trunk.parentJoint),
         trunk_placement=trunk.placement.copy(),
         arm_names=tuple(robot.arms),
-        shoulder_joint=tuple(model.getJointId(a.shoulder) for a in robot.arms.values()),
-        elbow_joint=tuple(model.getJointId(a.elbow) for a in robot.arms.values()),
-        wrist_joint=tuple(model.getJointId(a.wrist) for a in robot.arms.values()),
+        shoulder_joint=tuple(model.getJointId(str(a.shoulder)) for a in arms),
+        elbow_joint=tuple(model.getJointId(str(a.elbow)) for a in arms),
+        wrist_joint=tuple(model.getJointId(str(a.wrist)) for a in arms),
         hand_joint=tuple(int(h.parentJoint) for h in hands),
         hand_placement=tuple(h.placement.copy() for h in hands),
         hand_frame=tuple(model.getFrameId(a.hand) for a in robot.arms.values()),

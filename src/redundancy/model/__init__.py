@@ -1,4 +1,4 @@
-"""Model layer: robot descriptions (URDF + virtual-model map), port layouts and units."""
+"""Model layer: robot files (URDF + virtual-model map), port layouts and units."""
 
 from .description import (
     ArmDescription,
@@ -9,19 +9,26 @@ from .description import (
     VehicleDescription,
     VirtualSlot,
     WheelDescription,
-    load_robot,
 )
+from .loader import DEFAULT_ROBOT, load_robot, shipped_robots
+from .packages import PackageNotFoundError, resolve_package_uri
+from .robot_file import RobotFileError
 
 __all__ = [
+    "DEFAULT_ROBOT",
     "ArmDescription",
+    "PackageNotFoundError",
     "RealSlot",
     "RedundantAxis",
     "RobotDescription",
+    "RobotFileError",
     "SlotKind",
     "VehicleDescription",
     "VirtualSlot",
     "WheelDescription",
     "load_robot",
+    "resolve_package_uri",
+    "shipped_robots",
 ]
 
 # Data ports: TimedDoubleSeq, port layouts by (component, port), unit conversion, validation.

@@ -1,7 +1,7 @@
 """Robot description: the URDF plus the virtual-model map of the redundancy module.
 
-A robot is described by data (a YAML file next to its URDF, see ``data/smartpal5.yaml``) and
-loaded by :func:`load_robot`. The description knows
+A robot is described by a robot file (format 1, ``shared/spec/robot-file.md``; the shipped ones
+are ``data/*.yaml``) and loaded by :func:`redundancy.model.load_robot`. The description knows
 
 * the *virtual model*: the slots of ``q_cur_in`` / ``q_ref_out`` (spec §2), their port units,
   which model joints each slot drives (with coefficients: the SmartPal5 waist pitch ``ry`` drives
@@ -24,15 +24,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import StrEnum
-from fractions import Fraction
 from functools import cached_property
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-import yaml
+import pinocchio as pin
 
-from .urdf import UrdfJoint, read_urdf_joints
+from .urdf_model import AddedBase, UrdfJoint, build_model
 
 __all__ = [
     "ArmDescription",
@@ -43,10 +41,8 @@ __all__ = [
     "VehicleDescription",
     "VirtualSlot",
     "WheelDescription",
-    "load_robot",
 ]
 
-DATA_DIR = Path(__file__).parent / "data"
 UNIT_TO_SI = {"mm": 1e-3, "m": 1.0, "deg": math.pi / 180.0, "rad": 1.0}
 
 
@@ -90,14 +86,21 @@ class VirtualSlot:
 
 @dataclass(frozen=True)
 class ArmDescription:
-    """The joints whose origins are the shoulder centre S, elbow point E and wrist centre W, and
-    the hand frame (Yaskawa's tool point with the hand-frame orientation rule)."""
+    """An arm: its joints (root → tip), the joints whose origins are the shoulder centre S,
+    elbow point E and wrist centre W of the swivel angle (``None`` for an arm without an elbow
+    axis), and the hand frame (the control point)."""
 
     name: str
-    shoulder: str
-    elbow: str
-    wrist: str
+    joints: tuple[str, ...]
+    shoulder: str | None
+    elbow: str | None
+    wrist: str | None
     hand: str
+
+    @property
+    def has_swivel(self) -> bool:
+        """True when the arm has an elbow (swivel) axis."""
+        return self.shoulder is not None
 
 
 @dataclass(frozen=True)
@@ -120,8 +123,10 @@ class WheelDescription:
 
 @dataclass(frozen=True)
 class VehicleDescription:
-    """The planar vehicle: its x, y, θ joints, speed limits and drive."""
+    """The planar base: ``kind`` (holonomic or differential), its x, y, θ joints, speed limits
+    and drive (``drive_kind`` ``"none"`` without wheels)."""
 
+    kind: str
     x: str
     y: str
     theta: str
@@ -158,22 +163,79 @@ class RealSlot:
 
 @dataclass(frozen=True)
 class RobotDescription:
-    """A dual-arm mobile manipulator: URDF, virtual model, arms, vehicle, real model."""
+    """A dual-arm mobile manipulator: URDF, virtual model, arms, base, real model.
+
+    ``joints`` are the moving joints of the model (the URDF's, and the base axes the robot file
+    adds); ``home`` the comfortable pose (joint → m or rad; joints left out are 0); ``vehicle``
+    is ``None`` for a fixed base."""
 
     name: str
+    source: Path
     urdf_path: Path
+    added_base: AddedBase | None
     joints: dict[str, UrdfJoint]
+    frames: frozenset[str]
     slots: tuple[VirtualSlot, ...]
     arms: dict[str, ArmDescription]
     trunk_frame: str
     trunk_down: tuple[float, float, float]
-    vehicle: VehicleDescription
+    vehicle: VehicleDescription | None
     real_slots: tuple[RealSlot, ...]
     redundant: tuple[RedundantAxis, ...]
+    home: dict[str, float]
     _by_name: dict[str, VirtualSlot] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self._by_name.update({slot.name: slot for slot in self.slots})
+
+    # ------------------------------------------------------------------------ model
+    def build_model(self) -> pin.Model:
+        """A new Pinocchio model of the whole robot (the URDF, with the added base axes)."""
+        return build_model(self.urdf_path, self.added_base)
+
+    @property
+    def base_kind(self) -> str:
+        """``fixed``, ``holonomic`` or ``differential``."""
+        return "fixed" if self.vehicle is None else self.vehicle.kind
+
+    @property
+    def slot_names(self) -> tuple[str, ...]:
+        """The names of ``q_cur_in`` / ``q_ref_out``, in port order."""
+        return tuple(s.name for s in self.slots)
+
+    @property
+    def redundant_names(self) -> tuple[str, ...]:
+        """The names of ``redun_ref_in`` / ``redun_cur_out``, in port order."""
+        return tuple(a.name for a in self.redundant)
+
+    def home_virtual(self) -> np.ndarray:
+        """The home pose as a virtual-model vector (SI, shape (n_slots,)): each slot's value
+        from its first joint (base axes and dummies 0)."""
+        x = np.zeros(self.n_slots)
+        for slot in self.slots:
+            if slot.drives and not slot.kind.is_vehicle:
+                joint, coef = slot.drives[0]
+                x[slot.index] = self.home.get(joint, 0.0) / coef
+        return x
+
+    def home_port(self) -> np.ndarray:
+        """The home pose in port units (``q_cur_in``: mm, degree), rounded to 1e-9 (so that a
+        home written in rad as 60° is 60.0 degrees, not 59.99999999999999)."""
+        port: np.ndarray = np.round(self.home_virtual() / self.to_si, 9)
+        return port
+
+    def home_configuration(self, model: pin.Model) -> np.ndarray:
+        """Pinocchio's configuration of ``model`` at the home pose (joints not listed: 0)."""
+        q: np.ndarray = pin.neutral(model)
+        for name, value in self.home.items():
+            if not model.existJointName(name):
+                continue
+            joint = model.joints[model.getJointId(name)]
+            if joint.nq == 2:
+                q[joint.idx_q : joint.idx_q + 2] = (math.cos(value), math.sin(value))
+            else:
+                q[joint.idx_q] = value
+        return q
 
     # ----------------------------------------------------------------- virtual slots
     @property
@@ -244,9 +306,9 @@ class RobotDescription:
             lo, hi = sorted((joint.lower / coef, joint.upper / coef))
             lower, upper = max(lower, lo), min(upper, hi)
             velocity = min(velocity, joint.velocity / abs(coef))
-        if slot.kind in (SlotKind.VEHICLE_X, SlotKind.VEHICLE_Y):
+        if self.vehicle is not None and slot.kind in (SlotKind.VEHICLE_X, SlotKind.VEHICLE_Y):
             velocity = self.vehicle.max_speed
-        elif slot.kind == SlotKind.VEHICLE_THETA:
+        elif self.vehicle is not None and slot.kind == SlotKind.VEHICLE_THETA:
             velocity = self.vehicle.max_yaw_rate
         return lower, upper, velocity
 
@@ -292,114 +354,3 @@ class RobotDescription:
             if slot.name == name:
                 return slot.index
         raise KeyError(f"no real slot {name!r}")
-
-
-def _coefficient(value: Any) -> float:
-    return float(Fraction(str(value)))
-
-
-def _wheel(joint: UrdfJoint, radius: float) -> WheelDescription:
-    roll, pitch, yaw = joint.rpy
-    # rotation of the joint frame (URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll)) applied to the axis
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    rot = np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-    axle = rot @ np.asarray(joint.axis, dtype=float)
-    axle /= np.linalg.norm(axle)
-    return WheelDescription(
-        joint=joint.name,
-        position=joint.xyz,
-        axle=(float(axle[0]), float(axle[1]), float(axle[2])),
-        radius=radius,
-    )
-
-
-def load_robot(spec: str | Path = "smartpal5") -> RobotDescription:
-    """Load a robot description: a bundled name ("smartpal5") or the path of a YAML file."""
-    path = Path(spec)
-    if not path.suffix:
-        path = DATA_DIR / f"{spec}.yaml"
-    with path.open() as stream:
-        doc = yaml.safe_load(stream)
-    urdf_path = (path.parent / doc["urdf"]).resolve()
-    joints = read_urdf_joints(urdf_path)
-
-    def known(joint: str, where: str) -> str:
-        if joint not in joints:
-            raise ValueError(f"{path}: {where} names joint {joint!r}, which is not in {urdf_path}")
-        return joint
-
-    slots = []
-    for i, entry in enumerate(doc["virtual_slots"]):
-        drives = tuple(
-            (known(j, f"slot {entry['name']}"), _coefficient(c))
-            for j, c in (entry.get("drives") or {}).items()
-        )
-        slots.append(
-            VirtualSlot(
-                index=i,
-                name=entry["name"],
-                unit=entry["unit"],
-                kind=SlotKind(entry["kind"]),
-                drives=drives,
-                arm=entry.get("arm"),
-            )
-        )
-    arms = {
-        name: ArmDescription(
-            name=name,
-            shoulder=known(a["shoulder"], f"arm {name}"),
-            elbow=known(a["elbow"], f"arm {name}"),
-            wrist=known(a["wrist"], f"arm {name}"),
-            hand=a["hand"],
-        )
-        for name, a in doc["arms"].items()
-    }
-    v = doc["vehicle"]
-    drive = v["drive"]
-    vehicle = VehicleDescription(
-        x=known(v["x"], "vehicle"),
-        y=known(v["y"], "vehicle"),
-        theta=known(v["theta"], "vehicle"),
-        max_speed=float(v["max_speed"]),
-        max_yaw_rate=math.radians(float(v["max_yaw_rate"])),
-        drive_kind=str(drive["kind"]),
-        wheels=tuple(
-            _wheel(joints[known(w, "vehicle drive")], float(drive["wheel_radius"]))
-            for w in drive["wheels"]
-        ),
-    )
-    real_slots = tuple(
-        RealSlot(index=i, name=e["name"], joints=tuple(known(j, "real slot") for j in e["joints"]))
-        for i, e in enumerate(doc["real_slots"])
-    )
-    by_name = {slot.name: slot for slot in slots}
-    redundant = []
-    for i, name in enumerate(doc["redundant_axes"]):
-        if name in by_name:
-            slot = by_name[name]
-            redundant.append(RedundantAxis(i, name, slot.unit, slot=slot.index))
-        elif name.endswith("_elbow") and name.removesuffix("_elbow") in arms:
-            redundant.append(RedundantAxis(i, name, "deg", arm=name.removesuffix("_elbow")))
-        else:
-            raise ValueError(f"{path}: redundant axis {name!r} is neither a slot nor <arm>_elbow")
-    down = doc["trunk"]["down"]
-    return RobotDescription(
-        name=str(doc["name"]),
-        urdf_path=urdf_path,
-        joints=joints,
-        slots=tuple(slots),
-        arms=arms,
-        trunk_frame=str(doc["trunk"]["frame"]),
-        trunk_down=(float(down[0]), float(down[1]), float(down[2])),
-        vehicle=vehicle,
-        real_slots=real_slots,
-        redundant=tuple(redundant),
-    )

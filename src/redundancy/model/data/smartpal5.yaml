@@ -1,70 +1,87 @@
-# SmartPal5 robot description: the virtual model of the redundancy module over the URDF.
-# Angles of the virtual model are port-unit degrees, translations mm (spec §2); inside the
-# library everything is SI. Coefficients may be written as fractions ("-1/3").
+# SmartPal5 (Yaskawa): the robot file (format 1, shared/spec/robot-file.md; the extensions
+# drive, slot_names and real_joints are documented in docs/robots.md). Its q ports keep the
+# layout of the specification (§2, q_ports below): vehicle x, y, θ; waist rx, ry, rz (rx and rz
+# are dummy axes); right J1–J7; left J1–J7; neck J1–J3 (J3 a dummy).
+format: 1
 name: SmartPal5
 urdf: smartpal5.urdf
 
-# The vehicle: planar x, y (prismatic) and theta (continuous) joints from the odometry frame.
-vehicle:
-  x: vehicle_x_joint
-  y: vehicle_y_joint
-  theta: vehicle_theta_joint
-  # published maxima (Yaskawa setVelocity): 1000 mm/s translation (norm of x, y), 100 deg/s
+# The URDF models the planar vehicle itself: x, y (prismatic) and θ (continuous) from the
+# odometry frame. Published maxima (Yaskawa setVelocity): 1000 mm/s (norm of x, y), 100 deg/s.
+base:
+  kind: holonomic
   max_speed: 1.0            # m/s
   max_yaw_rate: 100         # deg/s
+  joints: {x: vehicle_x_joint, y: vehicle_y_joint, theta: vehicle_theta_joint}
+  names: [vehicle_x, vehicle_y, vehicle_theta]
   drive:
     kind: omni4             # four omni wheels in an X layout (our choice; not published)
     wheel_radius: 0.06      # m
     wheels: [odv_j1_joint, odv_j2_joint, odv_j3_joint, odv_j4_joint]
 
-# The trunk (upper body) frame and its downward direction in that frame (swivel-angle reference).
-trunk:
-  frame: lumbar_upper_link
-  down: [0, 1, 0]
+# The waist: a coupled pitch ry (lower joint = −ry/3, upper joint = 4·ry/3) between the dummy
+# axes rx and rz of the specification.
+torso:
+  - {name: waist_rx, joints: {}}
+  - {name: waist_ry, joints: {lumbar_lower_joint: -1/3, lumbar_upper_joint: 4/3}}
+  - {name: waist_rz, joints: {}}
 
-# The 23 slots of q_cur_in / q_ref_out, in port order.
-#   kind: vehicle_x | vehicle_y | vehicle_theta | waist | arm | passthrough | dummy
-#   drives: model joints moved by the slot, with their coefficients (joint = coef * slot)
-virtual_slots:
-  - {name: vehicle_x, unit: mm, kind: vehicle_x, drives: {vehicle_x_joint: 1}}
-  - {name: vehicle_y, unit: mm, kind: vehicle_y, drives: {vehicle_y_joint: 1}}
-  - {name: vehicle_theta, unit: deg, kind: vehicle_theta, drives: {vehicle_theta_joint: 1}}
-  - {name: waist_rx, unit: deg, kind: dummy}
-  - {name: waist_ry, unit: deg, kind: waist, drives: {lumbar_lower_joint: -1/3, lumbar_upper_joint: 4/3}}
-  - {name: waist_rz, unit: deg, kind: dummy}
-  - {name: right_j1, unit: deg, kind: arm, arm: right, drives: {r_arm_j1_joint: 1}}
-  - {name: right_j2, unit: deg, kind: arm, arm: right, drives: {r_arm_j2_joint: 1}}
-  - {name: right_j3, unit: deg, kind: arm, arm: right, drives: {r_arm_j3_joint: 1}}
-  - {name: right_j4, unit: deg, kind: arm, arm: right, drives: {r_arm_j4_joint: 1}}
-  - {name: right_j5, unit: deg, kind: arm, arm: right, drives: {r_arm_j5_joint: 1}}
-  - {name: right_j6, unit: deg, kind: arm, arm: right, drives: {r_arm_j6_joint: 1}}
-  - {name: right_j7, unit: deg, kind: arm, arm: right, drives: {r_arm_j7_joint: 1}}
-  - {name: left_j1, unit: deg, kind: arm, arm: left, drives: {l_arm_j1_joint: 1}}
-  - {name: left_j2, unit: deg, kind: arm, arm: left, drives: {l_arm_j2_joint: 1}}
-  - {name: left_j3, unit: deg, kind: arm, arm: left, drives: {l_arm_j3_joint: 1}}
-  - {name: left_j4, unit: deg, kind: arm, arm: left, drives: {l_arm_j4_joint: 1}}
-  - {name: left_j5, unit: deg, kind: arm, arm: left, drives: {l_arm_j5_joint: 1}}
-  - {name: left_j6, unit: deg, kind: arm, arm: left, drives: {l_arm_j6_joint: 1}}
-  - {name: left_j7, unit: deg, kind: arm, arm: left, drives: {l_arm_j7_joint: 1}}
-  - {name: neck_j1, unit: deg, kind: passthrough, drives: {neck_j1_joint: 1}}
-  - {name: neck_j2, unit: deg, kind: passthrough, drives: {neck_j2_joint: 1}}
-  - {name: neck_j3, unit: deg, kind: dummy}
-
-# The redundant axes of redun_ref_in / redun_cur_out, in port order: a virtual slot's name, or
-# "<arm>_elbow" for that arm's elbow (swivel) angle.
-redundant_axes: [vehicle_x, vehicle_y, vehicle_theta, waist_rx, waist_ry, waist_rz, right_elbow, left_elbow]
-
-# Arms: the points of the swivel angle and the control point (hand frame).
-#   shoulder: joint whose origin is the shoulder centre S (J1-J3 axes meet)
-#   elbow:    joint whose origin is the elbow point E (J4 frame origin)
-#   wrist:    joint whose origin is the wrist centre W (J6/J7 axes meet)
-#   hand:     frame of the hand (Yaskawa's tool point, hand-frame orientation rule)
+# Arms: J1–J7 root to tip; the swivel angle's S, E, W are the origins of J1, J4 and J6; the
+# control point is Yaskawa's tool point with the hand-frame orientation rule.
 arms:
-  right: {shoulder: r_arm_j1_joint, elbow: r_arm_j4_joint, wrist: r_arm_j6_joint, hand: r_hand_link}
-  left: {shoulder: l_arm_j1_joint, elbow: l_arm_j4_joint, wrist: l_arm_j6_joint, hand: l_hand_link}
+  right:
+    joints: [r_arm_j1_joint, r_arm_j2_joint, r_arm_j3_joint, r_arm_j4_joint, r_arm_j5_joint,
+             r_arm_j6_joint, r_arm_j7_joint]
+    hand: r_hand_link
+    swivel: {shoulder: r_arm_j1_joint, elbow: r_arm_j4_joint, wrist: r_arm_j6_joint}
+  left:
+    joints: [l_arm_j1_joint, l_arm_j2_joint, l_arm_j3_joint, l_arm_j4_joint, l_arm_j5_joint,
+             l_arm_j6_joint, l_arm_j7_joint]
+    hand: l_hand_link
+    swivel: {shoulder: l_arm_j1_joint, elbow: l_arm_j4_joint, wrist: l_arm_j6_joint}
 
-# The real model's joints, in the order of the controller's / simulator's ports (rad).
-real_slots:
+# The trunk (upper body) frame and its downward direction in that frame (swivel-angle zero).
+trunk: {frame: lumbar_upper_link, down: [0, 1, 0]}
+
+# The neck's pan and tilt are carried in the q ports and never moved.
+passthrough: [neck_j1_joint, neck_j2_joint]
+
+# The comfortable pose: both arms J1 = 20°, J2 = −10°, J4 = 60° (rad); the rest 0.
+home:
+  r_arm_j1_joint: 0.3490658503988659
+  r_arm_j2_joint: -0.17453292519943295
+  r_arm_j4_joint: 1.0471975511965976
+  l_arm_j1_joint: 0.3490658503988659
+  l_arm_j2_joint: -0.17453292519943295
+  l_arm_j4_joint: 1.0471975511965976
+
+q_ports: [vehicle_x, vehicle_y, vehicle_theta, waist_rx, waist_ry, waist_rz,
+          right_j1, right_j2, right_j3, right_j4, right_j5, right_j6, right_j7,
+          left_j1, left_j2, left_j3, left_j4, left_j5, left_j6, left_j7,
+          neck_j1, neck_j2, neck_j3]
+
+# Port names of the URDF joints (the specification's names).
+slot_names:
+  r_arm_j1_joint: right_j1
+  r_arm_j2_joint: right_j2
+  r_arm_j3_joint: right_j3
+  r_arm_j4_joint: right_j4
+  r_arm_j5_joint: right_j5
+  r_arm_j6_joint: right_j6
+  r_arm_j7_joint: right_j7
+  l_arm_j1_joint: left_j1
+  l_arm_j2_joint: left_j2
+  l_arm_j3_joint: left_j3
+  l_arm_j4_joint: left_j4
+  l_arm_j5_joint: left_j5
+  l_arm_j6_joint: left_j6
+  l_arm_j7_joint: left_j7
+  neck_j1_joint: neck_j1
+  neck_j2_joint: neck_j2
+
+# The real model's joints, in the order of the controller's and simulator's ports (rad; spec
+# §5). The single gripper slot drives both thumbs.
+real_joints:
   - {name: waist_lower, joints: [lumbar_lower_joint]}
   - {name: waist_upper, joints: [lumbar_upper_joint]}
   - {name: right_j1, joints: [r_arm_j1_joint]}

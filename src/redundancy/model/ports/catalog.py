@@ -32,7 +32,8 @@ from enum import StrEnum
 from functools import cache
 from types import MappingProxyType
 
-from ..description import RobotDescription, load_robot
+from ..description import RobotDescription
+from ..loader import load_robot
 from ..units import Unit
 from .layout import Direction, PortLayout, PoseBlock
 from .plausible import (
