@@ -50,12 +50,9 @@ ELBOW_SWING = math.radians(10.0)
 
 
 def comfortable_pose(robot: RobotDescription) -> FloatArray:
-    """The start pose in port units (mm, degree): J1 = 20°, J2 = −10°, J4 = 60° on both arms."""
-    q = np.zeros(robot.n_slots)
-    for arm in robot.arms:
-        s = robot.arm_slots(arm)
-        q[s[0]], q[s[1]], q[s[3]] = 20.0, -10.0, 60.0
-    return q
+    """The start pose in port units (mm, degree): the robot file's ``home`` (SmartPal5: J1 = 20°,
+    J2 = −10°, J4 = 60° on both arms)."""
+    return robot.home_port()
 
 
 def waist_drives(robot: RobotDescription) -> tuple[tuple[str, float], tuple[str, float]]:

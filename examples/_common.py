@@ -40,14 +40,10 @@ def ok(result: rd.ReturnID) -> None:
 
 
 def start_pose(core: rd.RedundancySolutionCore) -> Vec:
-    """A comfortable start (port units): both arms J1 = 20°, J2 = −10°, J4 = 60° (elbows bent;
-    with q = 0 the arms hang straight and the elbow angle is undefined)."""
-    robot = core.robot
-    q = np.zeros(robot.n_slots)
-    for arm in ARMS:
-        j = robot.arm_slots(arm)
-        q[j[0]], q[j[1]], q[j[3]] = 20.0, -10.0, 60.0
-    return q
+    """A comfortable start (port units): the robot file's ``home`` (SmartPal5: both arms
+    J1 = 20°, J2 = −10°, J4 = 60°; with q = 0 the arms hang straight and the elbow angle is
+    undefined)."""
+    return core.robot.home_port()
 
 
 def hand(xyzR: Vec, arm: str) -> tuple[Vec, Vec]:

@@ -18,7 +18,9 @@ from redundancy.components.simulator import SimulatorComponent
 from redundancy.kinematics.omni_drive import OmniDrive
 from redundancy.model.ports import TimedDoubleSeq
 from redundancy.rtc import ParameterError, default_registry
-from redundancy.sim import N_REAL
+from redundancy.sim import sim_joints
+
+N_REAL = sim_joints().n_real
 
 FloatArray = npt.NDArray[np.float64]
 PERIOD = 0.01

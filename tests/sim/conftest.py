@@ -19,13 +19,13 @@ if TYPE_CHECKING:
 
 @pytest.fixture
 def high_gain() -> Simulator:
-    from redundancy.sim import DEFAULT_URDF, Simulator
+    from redundancy.sim import Simulator
 
-    return Simulator(DEFAULT_URDF, timestep=0.001, mode="high_gain")
+    return Simulator(timestep=0.001, mode="high_gain")
 
 
 @pytest.fixture
 def dynamic() -> Simulator:
-    from redundancy.sim import DEFAULT_URDF, Simulator
+    from redundancy.sim import Simulator
 
-    return Simulator(DEFAULT_URDF, timestep=0.001, mode="dynamic")
+    return Simulator(timestep=0.001, mode="dynamic")

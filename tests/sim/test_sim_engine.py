@@ -12,7 +12,9 @@ mujoco = pytest.importorskip(
     "mujoco", reason="mujoco==4.0.1 is not installed (.venv/bin/pip install mujoco==4.0.1)"
 )
 
-from redundancy.sim import N_REAL, Simulator  # noqa: E402
+from redundancy.sim import Simulator, sim_joints  # noqa: E402
+
+N_REAL = sim_joints().n_real
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -33,8 +35,8 @@ def random_in_limits(sim: Simulator, rng: np.random.Generator) -> FloatArray:
 
 def test_joint_names_and_initial_state(high_gain: Simulator) -> None:
     assert len(high_gain.joint_names) == N_REAL == 23
-    assert high_gain.joint_names[0] == "lumbar_lower_joint"
-    assert high_gain.joint_names[20] == "gripper_joint"
+    assert high_gain.joint_names[0] == "waist_lower"
+    assert high_gain.joint_names[20] == "gripper"
     assert high_gain.time == 0.0
     np.testing.assert_array_equal(high_gain.q_cur(), np.zeros(N_REAL))
     assert high_gain.vehicle_pose() == (0.0, 0.0, 0.0)

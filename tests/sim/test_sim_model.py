@@ -12,15 +12,17 @@ mujoco = pytest.importorskip(
     "mujoco", reason="mujoco==4.0.1 is not installed (.venv/bin/pip install mujoco==4.0.1)"
 )
 
-from redundancy.sim import DEFAULT_URDF, REAL_JOINTS, VEHICLE_JOINTS, Simulator  # noqa: E402
-from redundancy.sim.mjcf import HEAD_CAMERA, TRACKING_CAMERA, build_model, driven_joints  # noqa: E402
+from redundancy.sim import DEFAULT_URDF, Simulator, sim_joints  # noqa: E402
+from redundancy.sim.mjcf import HEAD_CAMERA, TRACKING_CAMERA, build_model  # noqa: E402
 
+JOINTS = sim_joints()
+REAL_JOINTS = JOINTS.real
 EXPECTED_REAL_ORDER = (
-    ["lumbar_lower_joint", "lumbar_upper_joint"]
-    + [f"r_arm_j{i}_joint" for i in range(1, 8)]
-    + [f"l_arm_j{i}_joint" for i in range(1, 8)]
-    + [f"odv_j{i}_joint" for i in range(1, 5)]
-    + ["gripper_joint", "neck_j1_joint", "neck_j2_joint"]
+    ["waist_lower", "waist_upper"]
+    + [f"right_j{i}" for i in range(1, 8)]
+    + [f"left_j{i}" for i in range(1, 8)]
+    + [f"odv_j{i}" for i in range(1, 5)]
+    + ["gripper", "neck_j1", "neck_j2"]
 )
 
 
@@ -37,10 +39,10 @@ def urdf_joints() -> dict[str, tuple[str, float | None, float | None]]:
 
 
 def test_model_compiles_with_scene_and_servos() -> None:
-    spec, model = build_model(DEFAULT_URDF, timestep=0.002)
+    spec, model = build_model(DEFAULT_URDF, JOINTS, timestep=0.002)
     assert model.opt.timestep == 0.002
     assert np.allclose(model.opt.gravity, (0.0, 0.0, -9.81))
-    assert model.nu == len(driven_joints()) == 24 + 3
+    assert model.nu == len(JOINTS.driven) == 24 + 3
     for name in (TRACKING_CAMERA, HEAD_CAMERA):
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name) >= 0
     assert model.geom("floor").type == mujoco.mjtGeom.mjGEOM_PLANE
@@ -59,13 +61,13 @@ def test_real_joint_table() -> None:
     assert [rj.name for rj in REAL_JOINTS] == EXPECTED_REAL_ORDER
     assert REAL_JOINTS[20].urdf_joints == ("r_gripper_thumb_joint", "l_gripper_thumb_joint")
     movable = {n for n, (kind, _, _) in urdf_joints().items() if kind != "fixed"}
-    assert set(driven_joints()) == movable  # every URDF joint is driven, none twice
-    assert len(driven_joints()) == len(movable)
-    assert VEHICLE_JOINTS == ("vehicle_x_joint", "vehicle_y_joint", "vehicle_theta_joint")
+    assert set(JOINTS.driven) == movable  # every URDF joint is driven, none twice
+    assert len(JOINTS.driven) == len(movable)
+    assert JOINTS.vehicle == ("vehicle_x_joint", "vehicle_y_joint", "vehicle_theta_joint")
 
 
 def test_joint_ranges_equal_urdf_limits() -> None:
-    _, model = build_model(DEFAULT_URDF)
+    _, model = build_model(DEFAULT_URDF, JOINTS)
     for name, (kind, lower, upper) in urdf_joints().items():
         if kind == "fixed":
             continue

@@ -11,7 +11,9 @@ mujoco = pytest.importorskip(
     "mujoco", reason="mujoco==4.0.1 is not installed (.venv/bin/pip install mujoco==4.0.1)"
 )
 
-from redundancy.sim import N_REAL, Simulator  # noqa: E402
+from redundancy.sim import Simulator, sim_joints  # noqa: E402
+
+N_REAL = sim_joints().n_real
 from redundancy.sim.render import Image, SimRenderer, VideoWriter, gl_status  # noqa: E402
 
 GL_OK, GL_WHY = gl_status()

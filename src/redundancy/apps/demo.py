@@ -115,15 +115,10 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
 
 # ------------------------------------------------------------------------------ helpers
 def comfortable_pose(robot: RobotDescription) -> FloatArray:
-    """Both arms J1 = 20°, J2 = −10°, J4 = 60°, every other slot 0 (port units). (q = 0 is a
-    degenerate case: straight hanging arms leave the elbow angle undefined.)"""
-    import numpy as np
-
-    q = np.zeros(robot.n_slots)
-    for arm in robot.arms:
-        s = robot.arm_slots(arm)
-        q[s[0]], q[s[1]], q[s[3]] = 20.0, -10.0, 60.0
-    return q
+    """The robot file's ``home`` in port units (SmartPal5: both arms J1 = 20°, J2 = −10°,
+    J4 = 60°, every other slot 0; q = 0 is a degenerate case: straight hanging arms leave the
+    elbow angle undefined)."""
+    return robot.home_port()
 
 
 def _num(value: float, digits: int = 2) -> str:

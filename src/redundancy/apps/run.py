@@ -333,15 +333,14 @@ def initial_state(
     y [m], θ [rad]) that the simulator and the controller's odometry start from."""
     import numpy as np
 
-    from redundancy.components.controller import GRIPPER_SLOT
     from redundancy.components.controller_model import JointMap
     from redundancy.kinematics.omni_drive import OmniDrive
 
     q_virtual = np.asarray(scenario.initial_q(), dtype=float) * robot.to_si
     joint_map = JointMap(robot, OmniDrive.from_robot(robot))
     q_real = joint_map.real_of(q_virtual, np.zeros(robot.n_real))
-    if any(slot.name == GRIPPER_SLOT for slot in robot.real_slots):  # the controller's target
-        q_real[robot.real_index(GRIPPER_SLOT)] = math.radians(gripper_deg)
+    if robot.gripper_slot is not None:  # the controller's target
+        q_real[robot.gripper_slot] = math.radians(gripper_deg)
     x, y, theta = (float(v) for v in q_virtual[joint_map.vehicle])
     return [float(v) for v in q_real], (x, y, theta)
 

@@ -64,8 +64,6 @@ __all__ = ["SmartPalController"]
 FloatArray = npt.NDArray[np.float64]
 
 COMPONENT = "SmartPalController"
-GRIPPER_SLOT = "gripper"
-"""The real slot whose target is the ``gripper_deg`` parameter."""
 
 
 def _pose(value: Any) -> tuple[float, float, float]:
@@ -152,8 +150,8 @@ class SmartPalController(Component):
     def _build_core(self) -> ControllerCore:
         robot = self.description
         free_targets: dict[int, float] = {}
-        if any(slot.name == GRIPPER_SLOT for slot in robot.real_slots):
-            index = robot.real_index(GRIPPER_SLOT)
+        index = robot.gripper_slot  # the real slot whose target is gripper_deg
+        if index is not None:
             joints = [robot.joints[j] for j in robot.real_slots[index].joints]
             lower = max(j.lower for j in joints)
             upper = min(j.upper for j in joints)

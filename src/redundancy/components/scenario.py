@@ -88,7 +88,6 @@ FUNCTION_NAMES: Mapping[int, str] = MappingProxyType(
 )
 
 _AXIS_FIELD = {axis: name for name, (_, axis) in IDL_FIELDS.items()}  # waist_ry → lumbar_ry
-_MM_AXES = ("vehicle_x", "vehicle_y")
 
 
 class Reference(StrEnum):
@@ -540,7 +539,7 @@ class _Builder:
             return {}
         out: dict[str, LimitValue] = {}
         for axis, bounds in raw["limits"].items():
-            unit = "mm" if axis in _MM_AXES else "deg"
+            unit = self.robot.redundant[self.robot.redundant_index(axis)].unit
             lower, upper = float(bounds[f"lower_{unit}"]), float(bounds[f"upper_{unit}"])
             if lower > upper:
                 self.error(

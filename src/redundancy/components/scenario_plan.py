@@ -184,10 +184,14 @@ class _Belief:
         self.cp = {a: T.copy() for a, T in self.hand_initial.items()}  # control points, O
         self.elbow = {a: math.degrees(float(kin.swivel[i])) for i, a in enumerate(self.arms)}
         self.elbow_initial = dict(self.elbow)
-        self.dummies = {n: float(q[robot.index(n)]) for n in ("waist_rx", "waist_rz")}
-        self.waist = float(q[robot.index("waist_ry")])
+        torso = robot.torso_names
+        self.dummies = {n: float(q[robot.index(n)]) for n in torso if robot.is_dummy(n)}
+        moving = [n for n in torso if not robot.is_dummy(n)]
+        self.waist_axis = moving[0] if moving else None  # the axis a phase's "waist" moves
+        self.waist = float(q[robot.index(self.waist_axis)]) if self.waist_axis else 0.0
         self.waist_initial = self.waist
-        vx, vy, vt = (float(q[robot.index(n)]) for n in ("vehicle_x", "vehicle_y", "vehicle_theta"))
+        self.base_names = robot.base_names
+        vx, vy, vt = (float(q[robot.index(n)]) for n in self.base_names)
         self.vehicle_initial_odom = _planar(vx, vy, vt)
         self.vehicle = (vx, vy, vt)  # in O
         self.o_in_odom = np.eye(4)  # frame O in the odometry frame
@@ -336,7 +340,9 @@ def _targets(
             w = spec.waist
             belief.waist = _axis_value(w.value_deg, w.reference, belief.waist, belief.waist_initial)
         time_s = spec.waist.time_s if spec.waist is not None else implied
-        waist = {**belief.dummies, "waist_ry": belief.waist, "time": time_s}
+        waist = {**belief.dummies, "time": time_s}
+        if belief.waist_axis is not None:
+            waist[belief.waist_axis] = belief.waist
         writes.append(("plan_waist_out", _final(layouts["plan_waist_out"], waist)))
     order = {port: i for i, port in enumerate(TARGET_PORTS)}
     return sorted(writes, key=lambda w: order[w[0]])
@@ -366,5 +372,6 @@ def _vehicle(
         )
         belief.vehicle = (x, y, theta)
     x, y, theta = belief.vehicle
-    values = {"vehicle_x": x, "vehicle_y": y, "vehicle_theta": theta, "time": time_s}
+    values = dict(zip(belief.base_names, (x, y, theta), strict=True))
+    values["time"] = time_s
     return "plan_odv_out", _final(layout, values)

@@ -1,7 +1,7 @@
 """The ``Simulator`` component: the MuJoCo SmartPal5 behind the ports of spec §5.
 
 Ports (``TimedDoubleSeq``, real model, 23 values in the order of
-:data:`redundancy.sim.REAL_JOINTS`; ``ddq_ref_in`` is read in dynamic mode only):
+the robot description's ``real_slots``; ``ddq_ref_in`` is read in dynamic mode only):
 
 ===============  ====  ===============================================================
 ``q_ref_in``     in    joint targets [rad] (imposed in high-gain mode)
@@ -42,7 +42,7 @@ Velocities and accelerations are used only in the cycle they arrive (otherwise z
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, cast
 
 import numpy as np
@@ -51,8 +51,8 @@ import numpy.typing as npt
 from redundancy.kinematics.omni_drive import OmniDrive
 from redundancy.model import RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
-from redundancy.rtc import Component, InPort, Parameter, register_component
-from redundancy.sim import N_REAL, Simulator
+from redundancy.rtc import Component, InPort, Parameter, ParameterError, register_component
+from redundancy.sim import Simulator
 from redundancy.sim.engine import Mode
 
 from .staleness import StaleWatch, max_age_parameter
@@ -133,8 +133,8 @@ class SimulatorComponent(Component):
     initial_q = Parameter(
         tuple,
         (),
-        "initial real joints [rad], 23 values; empty: all zero",
-        convert=_floats(N_REAL, "joint values"),
+        "initial real joints [rad], one per real slot of the robot; empty: all zero",
+        convert=_floats(None, "joint values"),
     )
     initial_vehicle_pose = Parameter(
         tuple,
@@ -160,7 +160,7 @@ class SimulatorComponent(Component):
         )
         self._engine: Simulator | None = None
         self._hooks: list[StepHook] = []
-        self._q_hold = np.zeros(N_REAL)
+        self._q_hold = np.zeros(self.robot.n_real)
         self._wheel_ref = np.zeros(len(self._wheels))
         self._velocity = self._acceleration = _REST
         self.vehicle_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -189,7 +189,7 @@ class SimulatorComponent(Component):
 
         Args:
             q_real: 23 real-model joint values [rad] (waist lower/upper, arms, wheels, gripper,
-                neck; :data:`redundancy.sim.REAL_JOINTS` order).
+                neck; the description's ``real_slots`` order).
             vehicle_pose: (x [m], y [m], θ [rad]) in the odometry frame.
         """
         self.configure(
@@ -207,6 +207,16 @@ class SimulatorComponent(Component):
         """Stop running ``hook``."""
         self._hooks.remove(hook)
 
+    def configure(self, values: Mapping[str, object]) -> None:
+        """As :meth:`Component.configure`; ``initial_q`` must have one value per real slot."""
+        q = values.get("initial_q")
+        if isinstance(q, list | tuple) and len(q) not in (0, self.robot.n_real):
+            raise ParameterError(
+                f"{self.name}: initial_q: expected {self.robot.n_real} joint values (or an "
+                f"empty list), got {len(q)}"
+            )
+        super().configure(values)
+
     # ------------------------------------------------------------------ lifecycle
     def _timestep(self) -> float:
         if self.timestep_s > 0:
@@ -214,14 +224,15 @@ class SimulatorComponent(Component):
         return self.period_s / math.ceil(self.period_s / MAX_TIMESTEP_S - 1e-9)
 
     def on_initialize(self) -> None:
-        self._engine = Simulator(timestep=self._timestep(), mode=cast(Mode, self.mode))
+        self._engine = Simulator(self.robot, timestep=self._timestep(), mode=cast(Mode, self.mode))
 
     def on_activated(self) -> None:
         engine = self.engine
         wanted = self._timestep()
         if engine.mode != self.mode or not math.isclose(engine.timestep, wanted):
-            self._engine = engine = Simulator(timestep=wanted, mode=cast(Mode, self.mode))
-        q0 = np.array(self.initial_q, dtype=float) if self.initial_q else np.zeros(N_REAL)
+            mode = cast(Mode, self.mode)
+            self._engine = engine = Simulator(self.robot, timestep=wanted, mode=mode)
+        q0 = np.array(self.initial_q, dtype=float) if self.initial_q else np.zeros(engine.n_real)
         x, y, theta = self.initial_vehicle_pose
         engine.reset(q=q0, vehicle_pose=(x, y, theta))
         self._q_hold = engine.q_cur()
@@ -268,7 +279,7 @@ class SimulatorComponent(Component):
             return None
         data = getattr(sample.value, "data", sample.value)
         try:  # the fast path: a sum of finite numbers is finite (an overflow takes the slow one)
-            if len(data) == N_REAL and math.isfinite(sum(data)):
+            if len(data) == self.robot.n_real and math.isfinite(sum(data)):
                 return np.array(data, dtype=float)
         except TypeError:
             pass

@@ -22,16 +22,12 @@ __all__ = [
     "ELBOW_FOLLOW",
     "ELBOW_HOLD",
     "ELBOW_NONE",
-    "REDUNDANT_COORDINATES",
     "CyclePlan",
     "make_plan",
 ]
 
 ARM_NONE, ARM_HELD, ARM_MOVING = 0, 1, 2  # control point: not controlled / strict hold / follows
 ELBOW_NONE, ELBOW_HOLD, ELBOW_FOLLOW = 0, 1, 2  # ψ task: none / keep latched / follow redun_ref
-# the redundant axes that are active coordinates of the solver (the dummies never move)
-REDUNDANT_COORDINATES = ("vehicle_x", "vehicle_y", "vehicle_theta", "waist_ry")
-TRANSLATIONS = ("vehicle_x", "vehicle_y")
 
 
 @dataclass(frozen=True)
@@ -97,7 +93,7 @@ def make_plan(
                 free[list(robot.active_arm(arms[a]))] = True
                 arm_role[a] = ARM_HELD
             moving += others
-        for name in REDUNDANT_COORDINATES:
+        for name in robot.redundant_coordinates:
             if selection[name]:
                 c = column(name)
                 free[c] = True
@@ -114,12 +110,14 @@ def make_plan(
                 swivel_lo[a], swivel_hi[a] = math.radians(lim.lower), math.radians(lim.upper)
     else:
         arm_role[controlled] = ARM_HELD if mode == Mode.REDUNDANT else ARM_MOVING
-        for name in REDUNDANT_COORDINATES:
+        for name in robot.redundant_coordinates:
             c = column(name)
+            k = robot.redundant_index(name)
             free[c] = True
             cols.append(c)
-            redun.append(robot.redundant_index(name))
-            tol.append(redundant_tolerance[1] if name in TRANSLATIONS else redundant_tolerance[0])
+            redun.append(k)
+            translation = robot.redundant[k].unit == "mm"
+            tol.append(redundant_tolerance[1] if translation else redundant_tolerance[0])
         elbow_task[controlled] = ELBOW_FOLLOW
     return CyclePlan(
         free=free,

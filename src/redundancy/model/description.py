@@ -159,6 +159,7 @@ class RealSlot:
     index: int
     name: str
     joints: tuple[str, ...]
+    gripper: bool = False  # the sample system's controller drives it to its gripper_deg target
 
 
 @dataclass(frozen=True)
@@ -215,7 +216,7 @@ class RobotDescription:
         for slot in self.slots:
             if slot.drives and not slot.kind.is_vehicle:
                 joint, coef = slot.drives[0]
-                x[slot.index] = self.home.get(joint, 0.0) / coef
+                x[slot.index] = self.home.get(joint, 0.0) / coef + 0.0  # no −0.0
         return x
 
     def home_port(self) -> np.ndarray:
@@ -338,6 +339,30 @@ class RobotDescription:
         """Length of ``redun_ref_in`` / ``redun_cur_out`` (8 for SmartPal5)."""
         return len(self.redundant)
 
+    @cached_property
+    def base_names(self) -> tuple[str, ...]:
+        """The base axes' names, x, y, θ (SmartPal5: ``vehicle_x`` …); () for a fixed base."""
+        kinds = (SlotKind.VEHICLE_X, SlotKind.VEHICLE_Y, SlotKind.VEHICLE_THETA)
+        return tuple(s.name for k in kinds for s in self.slots if s.kind == k)
+
+    @cached_property
+    def torso_names(self) -> tuple[str, ...]:
+        """The torso axes' names in port order, dummies included (SmartPal5: ``waist_rx``,
+        ``waist_ry``, ``waist_rz``)."""
+        base = set(self.base_names)
+        return tuple(a.name for a in self.redundant if a.slot is not None and a.name not in base)
+
+    def is_dummy(self, name: str) -> bool:
+        """True when the slot or axis ``name`` has no joint behind it."""
+        return self.slot(name).kind == SlotKind.DUMMY
+
+    @cached_property
+    def redundant_coordinates(self) -> tuple[str, ...]:
+        """The redundant axes that are active coordinates of the solver (base axes and moving
+        torso axes; the dummies never move), in port order."""
+        active = set(self.active)
+        return tuple(a.name for a in self.redundant if a.slot is not None and a.slot in active)
+
     def redundant_index(self, name: str) -> int:
         for axis in self.redundant:
             if axis.name == name:
@@ -348,6 +373,11 @@ class RobotDescription:
     @property
     def n_real(self) -> int:
         return len(self.real_slots)
+
+    @property
+    def gripper_slot(self) -> int | None:
+        """The real slot of the gripper (``real_joints`` entry with ``gripper: true``), if any."""
+        return next((s.index for s in self.real_slots if s.gripper), None)
 
     def real_index(self, name: str) -> int:
         for slot in self.real_slots:

@@ -303,7 +303,8 @@ def _real_slots(
     for i, entry in enumerate(entries):
         for k, name in enumerate(entry["joints"]):
             b.joint(str(name), ("real_joints", i, "joints", k))
-        real.append(RealSlot(i, str(entry["name"]), tuple(str(j) for j in entry["joints"])))
+        driven = tuple(str(j) for j in entry["joints"])
+        real.append(RealSlot(i, str(entry["name"]), driven, bool(entry.get("gripper", False))))
     return tuple(real)
 
 

@@ -1,6 +1,7 @@
 """MuJoCo simulation engine of the real SmartPal5 (a pure library, no component framework).
 
-* :mod:`redundancy.sim.joints` — the real-model joint table :data:`REAL_JOINTS` (port order).
+* :mod:`redundancy.sim.joints` — the real model it drives, from the robot description
+  (:func:`sim_joints`).
 * :mod:`redundancy.sim.mjcf` — the MuJoCo model built from the URDF (scene, cameras, servos).
 * :mod:`redundancy.sim.engine` — :class:`Simulator`, high-gain and dynamic modes.
 * :mod:`redundancy.sim.render` — offscreen rendering and MP4 writing (import it explicitly;
@@ -16,17 +17,16 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from redundancy.sim.engine import DEFAULT_URDF, Mode, Simulator
-from redundancy.sim.joints import N_REAL, REAL_JOINTS, VEHICLE_JOINTS, RealJoint
+from redundancy.sim.joints import RealJoint, SimJoints, sim_joints
 from redundancy.sim.mjcf import ServoParams, build_model
 
 __all__ = [
     "DEFAULT_URDF",
-    "N_REAL",
-    "REAL_JOINTS",
-    "VEHICLE_JOINTS",
     "Mode",
     "RealJoint",
     "ServoParams",
+    "SimJoints",
     "Simulator",
     "build_model",
+    "sim_joints",
 ]

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from redundancy.sim import N_REAL, Mode, Simulator
+from redundancy.sim import Mode, Simulator
 
 FloatArray = npt.NDArray[np.float64]
 CONTROL_PERIOD_S = 0.001
@@ -73,7 +73,7 @@ def run(mode: Mode, seconds: float, video: Path | None = None) -> None:
         close()
     print(
         f"{mode:>9}: {steps / wall:9.0f} steps/s  real-time factor {seconds / wall:6.1f}x  "
-        f"max |q_cur - q_ref| = {worst:.2e} rad  ({N_REAL} joints, {seconds:g} s simulated)"
+        f"max |q_cur - q_ref| = {worst:.2e} rad  ({sim.n_real} joints, {seconds:g} s simulated)"
     )
 
 

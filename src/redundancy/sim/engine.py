@@ -39,8 +39,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from redundancy.sim.joints import N_REAL, REAL_JOINTS
-from redundancy.sim.mjcf import SERVO_SUFFIX, ServoParams, build_model, driven_joints
+from redundancy.model import RobotDescription, load_robot
+from redundancy.sim.joints import SimJoints, sim_joints
+from redundancy.sim.mjcf import SERVO_SUFFIX, ServoParams, build_model
 
 __all__ = ["DEFAULT_URDF", "Mode", "Simulator"]
 
@@ -48,8 +49,8 @@ Mode = Literal["high_gain", "dynamic"]
 FloatArray = npt.NDArray[np.float64]
 ArrayLike = Sequence[float] | npt.NDArray[np.floating]
 
-DEFAULT_URDF: Final[Path] = Path(__file__).resolve().parent.parent / "model/data/smartpal5.urdf"
-"""The SmartPal5 URDF shipped with the package."""
+DEFAULT_URDF: Final[Path] = load_robot().urdf_path
+"""The URDF of the default robot (SmartPal5)."""
 
 
 def _vector(values: ArrayLike | None, n: int, what: str) -> FloatArray:
@@ -78,17 +79,18 @@ class Simulator:
 
     def __init__(
         self,
-        urdf_path: str | Path = DEFAULT_URDF,
+        robot: RobotDescription | None = None,
         timestep: float = 0.001,
         mode: Mode = "high_gain",
         *,
         servo: ServoParams | None = None,
         offscreen_size: tuple[int, int] = (1280, 960),
     ) -> None:
-        """Build the model from ``urdf_path``.
+        """Build the model from the URDF of ``robot``.
 
         Args:
-            urdf_path: the robot's URDF (default: the packaged SmartPal5).
+            robot: the robot description (default: the default robot, SmartPal5); its URDF and
+                its real model (``real_slots``, the vehicle's joints).
             timestep: physics timestep [s]; every ``dt`` given to :meth:`step` must be a whole
                 multiple of it.
             mode: ``"high_gain"`` (imposed joints) or ``"dynamic"`` (servoed dynamics).
@@ -100,27 +102,34 @@ class Simulator:
         self.mode: Mode = mode
         self.timestep = float(timestep)
         self.servo = servo or ServoParams()
+        robot = robot if robot is not None else load_robot()
+        self.joints: SimJoints = sim_joints(robot)
+        n_real = self.joints.n_real
         self.spec, self.model = build_model(
-            urdf_path, timestep=self.timestep, servo=self.servo, offscreen_size=offscreen_size
+            robot.urdf_path,
+            self.joints,
+            timestep=self.timestep,
+            servo=self.servo,
+            offscreen_size=offscreen_size,
         )
         self.data = mujoco.MjData(self.model)
         self.limit_clamps = 0
 
         model = self.model
-        names = driven_joints()
+        names = self.joints.driven
         jids = np.array([model.joint(n).id for n in names])
         self._qadr = model.jnt_qposadr[jids].astype(np.intp)
         self._vadr = model.jnt_dofadr[jids].astype(np.intp)
         self._act = np.array([model.actuator(n + SERVO_SUFFIX).id for n in names], dtype=np.intp)
         # real index of every driven URDF joint (the gripper appears twice), then the vehicle
-        real_of = [i for i, rj in enumerate(REAL_JOINTS) for _ in rj.urdf_joints]
+        real_of = [i for i, rj in enumerate(self.joints.real) for _ in rj.urdf_joints]
         self._n_robot = len(real_of)
         self._real_of = np.array(real_of, dtype=np.intp)
-        self._real_count = np.bincount(self._real_of, minlength=N_REAL).astype(np.float64)
+        self._real_count = np.bincount(self._real_of, minlength=n_real).astype(np.float64)
         limited = model.jnt_limited[jids].astype(bool)
         self._lower = np.where(limited, model.jnt_range[jids, 0], -np.inf)
         self._upper = np.where(limited, model.jnt_range[jids, 1], np.inf)
-        first = np.array([real_of.index(i) for i in range(N_REAL)], dtype=np.intp)
+        first = np.array([real_of.index(i) for i in range(n_real)], dtype=np.intp)
         self._real_lower = self._lower[first]
         self._real_upper = self._upper[first]
         kp = model.actuator_gainprm[self._act, 0]
@@ -137,8 +146,13 @@ class Simulator:
     # ------------------------------------------------------------------ properties
     @property
     def joint_names(self) -> tuple[str, ...]:
-        """Real-model joint names, in port order (:data:`REAL_JOINTS`)."""
-        return tuple(rj.name for rj in REAL_JOINTS)
+        """Real-model joint names, in port order (the description's ``real_slots``)."""
+        return tuple(rj.name for rj in self.joints.real)
+
+    @property
+    def n_real(self) -> int:
+        """Number of real-model joint values."""
+        return self.joints.n_real
 
     @property
     def time(self) -> float:
@@ -162,7 +176,7 @@ class Simulator:
             q: 23 real-model joint values [rad] (default: all zero, the URDF's zero pose).
             vehicle_pose: (x [m], y [m], θ [rad]) in the odometry frame.
         """
-        q_real = self._clamped(_vector(q, N_REAL, "q"))
+        q_real = self._clamped(_vector(q, self.n_real, "q"))
         pose = _vector(vehicle_pose, 3, "vehicle_pose")
         mujoco.mj_resetData(self.model, self.data)
         self._vehicle[:] = pose
@@ -213,12 +227,12 @@ class Simulator:
     def q_cur(self) -> FloatArray:
         """The 23 current real-model joint values [rad] (gripper: mean of the two thumbs)."""
         q = self.data.qpos[self._qadr[: self._n_robot]]
-        return np.bincount(self._real_of, weights=q, minlength=N_REAL) / self._real_count
+        return np.bincount(self._real_of, weights=q, minlength=self.n_real) / self._real_count
 
     def dq_cur(self) -> FloatArray:
         """The 23 current real-model joint velocities [rad/s]."""
         dq = self.data.qvel[self._vadr[: self._n_robot]]
-        return np.bincount(self._real_of, weights=dq, minlength=N_REAL) / self._real_count
+        return np.bincount(self._real_of, weights=dq, minlength=self.n_real) / self._real_count
 
     def sync(self) -> None:
         """Bring derived quantities (body poses, cameras) up to date with the state."""
@@ -259,12 +273,12 @@ class Simulator:
             dt: step length [s], a whole multiple of ``timestep``.
         """
         n = self._substeps(dt)
-        q = _vector(q_ref, N_REAL, "q_ref")
+        q = _vector(q_ref, self.n_real, "q_ref")
         q_in = self._clamped(q)
         if not np.array_equal(q_in, q):
             self.limit_clamps += 1
-        dq = _vector(dq_ref, N_REAL, "dq_ref")
-        ddq = _vector(ddq_ref, N_REAL, "ddq_ref")
+        dq = _vector(dq_ref, self.n_real, "dq_ref")
+        ddq = _vector(ddq_ref, self.n_real, "ddq_ref")
         r = self._real_of
         q_all = np.concatenate((q_in[r], self._vehicle))
         dq_all = np.concatenate((dq[r], self._vehicle_vel))

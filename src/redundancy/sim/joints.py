@@ -1,24 +1,18 @@
-"""Real-model joint table of the SmartPal5 simulator (the order of `q_ref_in` / `q_cur_out`).
+"""The real model the simulator drives, taken from the robot description (never a table here).
 
-This module holds ONE data table, :data:`REAL_JOINTS`, so that it can later be replaced by the
-robot description's own table (``redundancy.model``). Everything else in ``redundancy.sim``
-derives its index maps from it; nothing hard-codes an index.
-
-Real-model layout (spec §5, joint-motion module ``q_cur_in``), 23 values, SI units (rad):
-
-* ``[0..1]``   waist lower, upper
-* ``[2..8]``   right arm J1–J7
-* ``[9..15]``  left arm J1–J7
-* ``[16..19]`` ODV drive wheels J1–J4 (front-left, rear-left, rear-right, front-right)
-* ``[20]``     gripper: one value drives both thumbs (the URDF arms are mirror-symmetric, so the
-  same value closes both; negative opens)
-* ``[21..22]`` neck J1 (pan), J2 (tilt)
+:class:`SimJoints` lists the real-model joints in port order (``q_ref_in`` / ``q_cur_out`` of
+the simulator, the description's ``real_slots``: a slot may drive several URDF joints, which
+receive the same value and are measured as their mean — SmartPal5's gripper drives both thumbs)
+and the planar vehicle's x, y, θ joints. SI units (m, rad).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Final
+
+from redundancy.model import RobotDescription, load_robot
+
+__all__ = ["RealJoint", "SimJoints", "sim_joints"]
 
 
 @dataclass(frozen=True)
@@ -26,7 +20,7 @@ class RealJoint:
     """One entry of the real model.
 
     Attributes:
-        name: the real-model joint name (what ``Simulator.joint_names`` reports).
+        name: the real-model slot name (what ``Simulator.joint_names`` reports).
         urdf_joints: the URDF joints this real joint drives; each receives the same value (rad).
             When measured, the real value is the mean of these joints.
     """
@@ -35,28 +29,33 @@ class RealJoint:
     urdf_joints: tuple[str, ...]
 
 
-def _single(name: str) -> RealJoint:
-    return RealJoint(name, (name,))
+@dataclass(frozen=True)
+class SimJoints:
+    """The real joints (port order) and the vehicle's planar joints (x [m], y [m], θ [rad] in
+    the odometry frame) of one robot."""
+
+    real: tuple[RealJoint, ...]
+    vehicle: tuple[str, str, str]
+
+    @property
+    def n_real(self) -> int:
+        """Number of real-model joint values (23 for SmartPal5)."""
+        return len(self.real)
+
+    @property
+    def driven(self) -> tuple[str, ...]:
+        """The URDF joints that get a servo: those of the real joints in order, then the
+        vehicle."""
+        return (*(j for real in self.real for j in real.urdf_joints), *self.vehicle)
 
 
-REAL_JOINTS: Final[tuple[RealJoint, ...]] = (
-    _single("lumbar_lower_joint"),
-    _single("lumbar_upper_joint"),
-    *(_single(f"r_arm_j{i}_joint") for i in range(1, 8)),
-    *(_single(f"l_arm_j{i}_joint") for i in range(1, 8)),
-    *(_single(f"odv_j{i}_joint") for i in range(1, 5)),
-    RealJoint("gripper_joint", ("r_gripper_thumb_joint", "l_gripper_thumb_joint")),
-    _single("neck_j1_joint"),
-    _single("neck_j2_joint"),
-)
-"""The 23 real-model joints, in port order."""
-
-VEHICLE_JOINTS: Final[tuple[str, str, str]] = (
-    "vehicle_x_joint",
-    "vehicle_y_joint",
-    "vehicle_theta_joint",
-)
-"""The URDF's planar vehicle chain from ``odom``: x [m], y [m] (odometry frame), θ [rad]."""
-
-N_REAL: Final[int] = len(REAL_JOINTS)
-"""Number of real-model joint values (23)."""
+def sim_joints(robot: RobotDescription | None = None) -> SimJoints:
+    """The simulator's joints of ``robot`` (default: the default robot)."""
+    robot = robot if robot is not None else load_robot()
+    if robot.vehicle is None:
+        raise NotImplementedError(f"{robot.name}: the simulator needs a planar vehicle")
+    v = robot.vehicle
+    return SimJoints(
+        real=tuple(RealJoint(s.name, s.joints) for s in robot.real_slots),
+        vehicle=(v.x, v.y, v.theta),
+    )

@@ -14,8 +14,8 @@ be queried). The parsed :class:`mujoco.MjSpec` is then edited:
   following ``base_link`` (MuJoCo "track" mode: constant world-frame offset and orientation, so it
   follows the vehicle's translation without spinning with it) and a ``head`` camera on
   ``camera_link`` looking along its +x;
-* one position servo per driven joint (the 24 URDF joints behind :data:`REAL_JOINTS` and the three
-  planar vehicle joints), tuned by :func:`servo_gains`.
+* one position servo per driven joint (the URDF joints behind the real model — SmartPal5's 24 —
+  and the three planar vehicle joints), tuned by :func:`servo_gains`.
 
 Frames: MuJoCo's world is the URDF's ``odom`` frame (x, y on the floor, z up, metres).
 """
@@ -33,7 +33,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from redundancy.sim.joints import REAL_JOINTS, VEHICLE_JOINTS
+from redundancy.sim.joints import SimJoints
 
 __all__ = [
     "HEAD_CAMERA",
@@ -42,7 +42,6 @@ __all__ = [
     "ServoParams",
     "build_model",
     "build_spec",
-    "driven_joints",
     "load_urdf_spec",
     "servo_gains",
 ]
@@ -85,11 +84,6 @@ class ServoParams:
             raise ValueError(f"bandwidth_hz must be positive, got {self.bandwidth_hz}")
         if not (self.damping_ratio >= 0.0 and math.isfinite(self.damping_ratio)):
             raise ValueError(f"damping_ratio must be >= 0, got {self.damping_ratio}")
-
-
-def driven_joints() -> tuple[str, ...]:
-    """The URDF joints that get a servo: those of :data:`REAL_JOINTS` in order, then the vehicle."""
-    return (*(j for real in REAL_JOINTS for j in real.urdf_joints), *VEHICLE_JOINTS)
 
 
 def load_urdf_spec(urdf_path: str | Path) -> mujoco.MjSpec:
@@ -196,6 +190,7 @@ def _add_scene(spec: mujoco.MjSpec) -> None:
 
 def build_spec(
     urdf_path: str | Path,
+    joints: SimJoints,
     *,
     timestep: float = 0.001,
     servo: ServoParams | None = None,
@@ -205,6 +200,7 @@ def build_spec(
 
     Args:
         urdf_path: the robot's URDF.
+        joints: the real model and vehicle joints to servo (:func:`redundancy.sim.sim_joints`).
         timestep: physics timestep [s].
         servo: servo options (only ``effort_limits`` is used here; gains come from
             :func:`build_model`).
@@ -230,13 +226,13 @@ def build_spec(
         if geom.group == 0:  # URDF <collision>: keep, hidden and inert
             geom.group = _COLLISION_GROUP
 
-    names = driven_joints()
-    joints = {j.name: j for j in spec.joints}
-    missing = [n for n in names if n not in joints]
+    names = joints.driven
+    by_name = {j.name: j for j in spec.joints}
+    missing = [n for n in names if n not in by_name]
     if missing:
         raise ValueError(f"{urdf_path}: joints missing from the URDF: {missing}")
     for name in names:
-        joint = joints[name]
+        joint = by_name[name]
         if not servo.effort_limits:
             joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE
         act = spec.add_actuator()
@@ -270,6 +266,7 @@ def servo_gains(
 
 def build_model(
     urdf_path: str | Path,
+    joints: SimJoints,
     *,
     timestep: float = 0.001,
     servo: ServoParams | None = None,
@@ -281,7 +278,9 @@ def build_model(
     Arguments as in :func:`build_spec`.
     """
     servo = servo or ServoParams()
-    spec = build_spec(urdf_path, timestep=timestep, servo=servo, offscreen_size=offscreen_size)
+    spec = build_spec(
+        urdf_path, joints, timestep=timestep, servo=servo, offscreen_size=offscreen_size
+    )
     kp, kv = servo_gains(spec.compile(), servo)
     for act, kp_i, kv_i in zip(spec.actuators, kp, kv, strict=True):
         act.set_to_position(kp=float(kp_i), kv=float(kv_i))

@@ -238,16 +238,24 @@ def _cycle_roles(state: FloatArray) -> tuple[BoolArray, BoolArray, BoolArray, Fl
 def _redundant_errors(
     data: RunData, robot: RobotDescription, arms_per_cycle: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Errors of the redundant axes of T: vehicle (x, y) distance [mm], (N,); the largest
-    angle error among θ, waist ry and T's elbows [deg], (N,)."""
+    """Errors of the redundant axes of T: the largest translation error [mm] (the base's (x, y)
+    distance; prismatic torso axes), (N,); the largest angle error among the other moving axes
+    (θ, revolute torso axes; SmartPal5: θ, waist ry) and T's elbows [deg], (N,)."""
     idx = {a.name: a.index for a in robot.redundant}
     err = data.redun_cur - data.redun_ref
-    mm = np.hypot(err[:, idx["vehicle_x"]], err[:, idx["vehicle_y"]])
-    angles = [np.abs(err[:, idx[name]]) for name in ("vehicle_theta", "waist_ry")]  # unwrapped
+    n = len(data.redun_cur)
+    base = robot.base_names
+    moving = [robot.redundant[idx[name]] for name in robot.redundant_coordinates]
+    lengths = [np.abs(err[:, a.index]) for a in moving if a.unit == "mm" and a.name not in base]
+    if base:
+        lengths.append(np.hypot(err[:, idx[base[0]]], err[:, idx[base[1]]]))
+    mm = np.max(np.stack(lengths), axis=0) if lengths else np.zeros(n)
+    angles = [np.abs(err[:, a.index]) for a in moving if a.unit == "deg"]  # unwrapped
     for k, arm in enumerate(robot.arms):
-        elbow = np.abs(_wrap_deg(err[:, idx[f"{arm}_elbow"]]))
-        angles.append(np.where(arms_per_cycle[:, k] > 0.5, elbow, 0.0))
-    return mm, np.max(np.stack(angles), axis=0)
+        if f"{arm}_elbow" in idx:
+            elbow = np.abs(_wrap_deg(err[:, idx[f"{arm}_elbow"]]))
+            angles.append(np.where(arms_per_cycle[:, k] > 0.5, elbow, 0.0))
+    return mm, (np.max(np.stack(angles), axis=0) if angles else np.zeros(n))
 
 
 def _rest_start(data: RunData, start: int, stop: int) -> int:

@@ -35,15 +35,6 @@ __all__ = ["MAX_POINTS", "LimitChange", "write_plots"]
 
 FloatArray = npt.NDArray[np.float64]
 MAX_POINTS = 20_000
-_AXES = ("vehicle_x", "vehicle_y", "vehicle_theta", "waist_ry", "right_elbow", "left_elbow")
-_LIMIT_FIELD = {
-    "vehicle_x": "vehicle_x",
-    "vehicle_y": "vehicle_y",
-    "vehicle_theta": "vehicle_theta",
-    "waist_ry": "lumbar_ry",
-    "right_elbow": "right_elbow",
-    "left_elbow": "left_elbow",
-}
 
 
 @dataclass(frozen=True)
@@ -156,14 +147,23 @@ def write_plots(
     # ---- redundant axes against their ranges
     idx = {a.name: a.index for a in robot.redundant}
     units = {a.name: a.unit for a in robot.redundant}
-    fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True, layout="constrained")
+    shown = [
+        *robot.redundant_coordinates,
+        *(a.name for a in robot.redundant if a.arm is not None),
+    ]  # the axes that move (no dummies); SmartPal5: vehicle x, y, θ, waist ry, both elbows
+    rows = math.ceil(len(shown) / 2)
+    fig, axes = plt.subplots(
+        rows, 2, figsize=(11, 8 * rows / 3), sharex=True, layout="constrained", squeeze=False
+    )
     times = [c.time_s for c in limit_changes] + [float(data.time[-1])]
-    for ax, axis in zip(axes.flat, _AXES, strict=True):
+    for ax in axes.flat[len(shown) :]:
+        ax.set_visible(False)
+    for ax, axis in zip(axes.flat, shown, strict=False):
         ax.plot(t, data.redun_cur[sl, idx[axis]], lw=0.9, label="current")
         ax.plot(t, data.redun_ref[sl, idx[axis]], lw=0.8, ls="--", label="target")
         bounds: list[float] = []
         for k, change in enumerate(limit_changes):
-            value = getattr(change.limits, _LIMIT_FIELD[axis])
+            value = change.limits.by_axis()[axis]
             span = [times[k], times[k + 1]]
             for bound in (value.lower, value.upper):
                 ax.plot(span, [bound, bound], color="r", lw=0.8)

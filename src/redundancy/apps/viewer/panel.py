@@ -54,21 +54,18 @@ from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
 from .geometry import matrix_to_wxyz, rpy_matrix, wxyz_to_matrix
 from .session import CoreState, Snapshot, ViewerSession
 
-__all__ = ["AXIS_LABELS", "MODE_OPTIONS", "OperatorPanel"]
+__all__ = ["MODE_OPTIONS", "OperatorPanel", "axis_label"]
 
 FloatArray = npt.NDArray[np.float64]
 
-AXIS_LABELS: dict[str, str] = {
-    "vehicle_x": "Vehicle x",
-    "vehicle_y": "Vehicle y",
-    "vehicle_theta": "Vehicle θ",
-    "waist_rx": "Waist rx",
-    "waist_ry": "Waist ry",
-    "waist_rz": "Waist rz",
-    "right_elbow": "Right elbow",
-    "left_elbow": "Left elbow",
-}
-"""Panel label of each redundant axis (robot-description names)."""
+
+def axis_label(name: str) -> str:
+    """The panel label of a redundant axis or slot name: words, capitalised, θ for theta
+    (``vehicle_theta`` → "Vehicle θ", ``right_elbow`` → "Right elbow")."""
+    words = ["θ" if w == "theta" else w for w in name.split("_")]
+    return " ".join(words).capitalize() if words[0] != "θ" else " ".join(words)
+
+
 MODE_OPTIONS: tuple[str, ...] = tuple(f"{int(m)} {m.name}" for m in Mode)
 TYPE_OPTIONS: tuple[str, ...] = tuple(t.name for t in RightLeft)
 SLIDER_RANGE = {"mm": (-2000.0, 2000.0, 1.0), "deg": (-180.0, 180.0, 0.5)}
@@ -197,7 +194,7 @@ class OperatorPanel:
             for field in fields(RedundantAxesMask):
                 axis = IDL_FIELDS[field.name][1]
                 self.mask[field.name] = gui.add_checkbox(
-                    AXIS_LABELS.get(axis, axis), True, disabled=not enabled
+                    axis_label(axis), True, disabled=not enabled
                 )
             self.select_redundancy = gui.add_button("Select redundancy", disabled=not enabled)
             self.select_redundancy.on_click(lambda _: self._select_redundancy())
@@ -209,7 +206,7 @@ class OperatorPanel:
             for field in fields(RedundantLimit):
                 axis = IDL_FIELDS[field.name][1]
                 unit = self.layout_redun.unit(axis).value
-                label = AXIS_LABELS.get(axis, axis)
+                label = axis_label(axis)
                 self.lower[field.name] = gui.add_number(
                     f"{label} lower [{unit}]", 0.0, step=0.1, disabled=not enabled
                 )
@@ -267,7 +264,7 @@ class OperatorPanel:
             for name, unit in self.layout_redun.items():
                 lo, hi, step = SLIDER_RANGE.get(unit.value, (-180.0, 180.0, 0.5))
                 slider = gui.add_slider(
-                    f"{AXIS_LABELS.get(name, name)} target [{unit.value}]", lo, hi, step, 0.0,
+                    f"{axis_label(name)} target [{unit.value}]", lo, hi, step, 0.0,
                     disabled=not enabled or name in self._dummies,
                     hint="dummy axis: passed through" if name in self._dummies else None,
                 )  # fmt: skip

@@ -233,11 +233,9 @@ class ReplaySession(ViewerSession):
         self._layout_xyzr = ports["xyzR_out"]
         self._layout_redun = ports["redun_cur_out"]
         r = self.robot
-        self._q_vehicle = [r.index(n) for n in ("vehicle_x", "vehicle_y", "vehicle_theta")]
+        self._q_vehicle = [r.index(n) for n in r.base_names]
         self._q_scale = [r.slots[i].to_si for i in self._q_vehicle]
-        self._r_vehicle = [
-            self._layout_redun.index(n) for n in ("vehicle_x", "vehicle_y", "vehicle_theta")
-        ]
+        self._r_vehicle = [self._layout_redun.index(n) for n in r.base_names]
         self._r_scale = [float(self._layout_redun.scale_to_si[i]) for i in self._r_vehicle]
         self._errors = self._tracking_errors()
 

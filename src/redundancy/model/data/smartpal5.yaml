@@ -80,7 +80,7 @@ slot_names:
   neck_j2_joint: neck_j2
 
 # The real model's joints, in the order of the controller's and simulator's ports (rad; spec
-# §5). The single gripper slot drives both thumbs.
+# §5). The single gripper slot drives both thumbs; the controller drives it to its gripper_deg.
 real_joints:
   - {name: waist_lower, joints: [lumbar_lower_joint]}
   - {name: waist_upper, joints: [lumbar_upper_joint]}
@@ -102,6 +102,6 @@ real_joints:
   - {name: odv_j2, joints: [odv_j2_joint]}
   - {name: odv_j3, joints: [odv_j3_joint]}
   - {name: odv_j4, joints: [odv_j4_joint]}
-  - {name: gripper, joints: [r_gripper_thumb_joint, l_gripper_thumb_joint]}
+  - {name: gripper, joints: [r_gripper_thumb_joint, l_gripper_thumb_joint], gripper: true}
   - {name: neck_j1, joints: [neck_j1_joint]}
   - {name: neck_j2, joints: [neck_j2_joint]}
