@@ -22,6 +22,7 @@ KERNEL_FILES = (
     "core/compiled.py",
     "core/lead.py",
     "solver/compiled.py",
+    "solver/differential.py",
     "model/ports/fast_check.py",
 )
 

@@ -77,7 +77,8 @@ class ClosedLoop:
         self.lower = lower / self.to_si[self.active]
         self.upper = upper / self.to_si[self.active]
         self.max_step = velocity * core.period / self.to_si[self.active]
-        self.vehicle = [r.index("vehicle_x"), r.index("vehicle_y")]
+        self.vehicle = [r.index(n) for n in r.base_names]  # x, y, θ (none for a fixed base)
+        self.lateral: list[float] = []  # a differential base's sideways step, every cycle [mm]
         self.passive = [s.index for s in r.slots if not s.kind.is_active]
         self.record = Record()
         self.frozen: list[int] = []  # slots that must stay bit-identical
@@ -112,8 +113,18 @@ class ClosedLoop:
         assert np.all(step <= self.max_step * (1 + 1e-9) + 1e-12), (
             f"velocity limit exceeded: {np.max(step / self.max_step)} × limit"
         )
-        v = np.hypot(*(q_new[self.vehicle] - q_old[self.vehicle]))
-        assert v <= self.core.robot.vehicle.max_speed * self.core.period * 1e3 * (1 + 1e-9)
+        vehicle = self.core.robot.vehicle
+        if vehicle is not None:
+            (dx, dy, dtheta), theta = (
+                q_new[self.vehicle] - q_old[self.vehicle],
+                q_old[self.vehicle[2]],
+            )
+            assert math.hypot(dx, dy) <= vehicle.max_speed * self.core.period * 1e3 * (1 + 1e-9)
+            if vehicle.kind == "differential":  # no sideways step at the mid-step heading
+                phi = math.radians(theta + dtheta / 2)
+                lateral = abs(-math.sin(phi) * dx + math.cos(phi) * dy)
+                self.lateral.append(lateral)
+                assert lateral <= 1e-6, f"a differential base stepped {lateral} mm sideways"
         for s in self.frozen + self.passive:
             assert q_new[s] == q_old[s], f"slot {self.core.robot.slots[s].name} moved"
 

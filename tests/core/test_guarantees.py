@@ -484,7 +484,7 @@ def test_the_service_state_round_trips_and_a_bad_one_changes_nothing() -> None:
     before = fresh.service_state()
     for bad in (
         {**state, "mode": 7},
-        {**state, "limits": {**state["limits"], "rightElbow": {"upper": 0.0, "lower": 10.0}}},
+        {**state, "limits": {**state["limits"], "right_elbow": [10.0, 0.0]}},
         {**state, "original_frame": [0.0, float("nan"), 0.0]},
         {k: v for k, v in state.items() if k != "offsets"},
     ):

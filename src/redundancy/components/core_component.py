@@ -80,7 +80,13 @@ import numpy as np
 import numpy.typing as npt
 
 from redundancy.core import CycleOutput, RedundancySolutionCore
-from redundancy.core.types import RedundantAxesMask, RedundantLimit, ReturnCode, ReturnID
+from redundancy.core.types import (
+    LimitValue,
+    RedundantAxesMask,
+    RedundantLimit,
+    ReturnCode,
+    ReturnID,
+)
 from redundancy.model import RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog
 from redundancy.rtc import Component, InPort, OutPort, Parameter, register_component
@@ -197,13 +203,15 @@ class ObservedCore(RedundancySolutionCore):
     def select_mode(self, mode: int, type: int, is_hold_other_arm: bool) -> ReturnID:
         return self._served(super().select_mode(mode, type, is_hold_other_arm))
 
-    def select_redundancy(self, redundancy: RedundantAxesMask) -> ReturnID:
+    def select_redundancy(self, redundancy: RedundantAxesMask | Mapping[str, bool]) -> ReturnID:
         return self._served(super().select_redundancy(redundancy))
 
     def set_control_point_offset(self, type: int, offset: Any) -> ReturnID:
         return self._served(super().set_control_point_offset(type, offset))
 
-    def set_redundant_axes_limit(self, limit: RedundantLimit) -> ReturnID:
+    def set_redundant_axes_limit(
+        self, limit: RedundantLimit | Mapping[str, tuple[float, float] | LimitValue]
+    ) -> ReturnID:
         return self._served(super().set_redundant_axes_limit(limit))
 
     def reset_original_frame(self) -> ReturnID:

@@ -18,6 +18,7 @@ from numba import njit
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 from ..kinematics.kernels import assemble, forward, gather_placements
 from ..solver.compiled import solve_step_compiled
+from ..solver.differential import drive_columns, drive_step
 from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE
 
 __all__ = [
@@ -157,6 +158,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         margin,
     ) = par[1]
     max_iter = par[2]
+    differential = par[4] != 0  # a differential base: no sideways steps (solver.differential)
     frame, held_pose, held_swivel, latch, redun_ref, redun_init, prev_q, has_prev = S
     (
         free,
@@ -296,11 +298,22 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
                 sw_lo[a] = sw_lo_true[a] + margin
                 sw_hi[a] = sw_hi_true[a] - margin
     dx = np.zeros(n)
+    cx, cy, ct = vehicle_cols[0], vehicle_cols[1], vehicle_cols[2]
+    psiJ_s = psiJ.copy()
+    free_s, lower_s, upper_s = free, lower, upper
+    if differential:  # solve for the forward distance v in place of (Δx, Δy)
+        drive_columns(sJ, m1, cx, cy, x[ct])
+        drive_columns(tJ, m2, cx, cy, x[ct])
+        drive_columns(psiJ_s, n_arms, cx, cy, x[ct])
+        free_s, lower_s, upper_s = free.copy(), lower.copy(), upper.copy()
+        free_s[cy] = 0
+        lower_s[cx] = lower_s[cy] = -np.inf
+        upper_s[cx] = upper_s[cy] = np.inf
     condition, _, _ = solve_step_compiled(
         x,
-        free,
-        lower,
-        upper,
+        free_s,
+        lower_s,
+        upper_s,
         max_step,
         sJ,
         se,
@@ -312,7 +325,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         vehicle_cols[0],
         vehicle_cols[1],
         max_step[vehicle_cols[0]],
-        psiJ.copy(),
+        psiJ_s,
         sw_val,
         sw_lo,
         sw_hi,
@@ -322,6 +335,8 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         max_iter,
         dx,
     )
+    if differential:
+        drive_step(x, dx, cx, cy, ct, lower, upper, True)
     if any_limit:  # verify ψ at the commanded configuration; shorten the step if needed
         psi_c = C[6]
         defined_c = C[8]
@@ -345,15 +360,19 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
             dx *= 0.5
         if not ok_step:
             dx[:] = 0.0
+        if differential:  # a shortened step turns less: lay it on its new heading
+            drive_step(x, dx, cx, cy, ct, lower, upper, False)
     # command: q_ref = q_cur + Δ (vehicle Δ rotated from O back to odometry), odometry range
     dq = np.zeros(ns)
     for i in range(n):
         dq[active[i]] = dx[i]
-    dxo, dyo = dq[vs0], dq[vs1]
-    dq[vs0] = c0 * dxo - s0 * dyo
-    dq[vs1] = s0 * dxo + c0 * dyo
+    has_base = vs0 >= 0
+    if has_base:
+        dxo, dyo = dq[vs0], dq[vs1]
+        dq[vs0] = c0 * dxo - s0 * dyo
+        dq[vs1] = s0 * dxo + c0 * dyo
     scale = 1.0
-    for m in range(2):
+    for m in range(2 if has_base else 0):
         k = vehicle_slots[m]
         col = vehicle_cols[m]
         cur, d = q_odom[k], dq[k]
@@ -375,7 +394,10 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
 
 @njit(cache=True)
 def _cap_planar(q_ref, ref, vs0, vs1, limit):  # type: ignore[no-untyped-def]
-    """Scale the vehicle's (x, y) change from ``ref`` so that its norm is at most ``limit``."""
+    """Scale the vehicle's (x, y) change from ``ref`` so that its norm is at most ``limit``
+    (nothing for a fixed base, ``vs0`` < 0)."""
+    if vs0 < 0:
+        return
     ex = q_ref[vs0] - ref[vs0]
     ey = q_ref[vs1] - ref[vs1]
     norm = math.sqrt(ex * ex + ey * ey)
@@ -425,6 +447,8 @@ def _in_original(q_odom, vehicle_slots, frame):  # type: ignore[no-untyped-def]
     in odometry) instead of the odometry frame."""
     x_virtual = q_odom.copy()
     vs0, vs1, vs2 = vehicle_slots[0], vehicle_slots[1], vehicle_slots[2]
+    if vs0 < 0:  # a fixed base: no base axes
+        return x_virtual
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
     dxv, dyv = q_odom[vs0] - frame[0], q_odom[vs1] - frame[1]
     x_virtual[vs0] = c0 * dxv + s0 * dyv
@@ -569,6 +593,7 @@ def _unpack(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
         _f1(I, L, r + 9)[0],
         (_f1(F, L, r + 10), _f1(F, L, r + 11), _f1(F, L, r + 12), _f1(F, L, r + 13),
          _f1(F, L, r + 14)),
+        _f1(I, L, r + 9)[1],
     )  # fmt: skip
     return K, B, C, S, plan, par
 

@@ -30,6 +30,8 @@ from ..model.ports import (
     validate_hg_matrix,
 )
 from ..solver import StepProblem, SwivelLimit, solve_step
+from ..solver.differential import drive_columns, drive_step
+from . import service_forms
 from .compiled import packed_cycle, packed_values
 from .config import CoreConfig
 from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
@@ -86,12 +88,31 @@ def _smoothstep(value: float, off: float, on: float) -> float:
 
 
 def _cap_planar(q_ref: np.ndarray, ref: np.ndarray, vs0: int, vs1: int, limit: float) -> None:
-    """Scale the vehicle's (x, y) change from ``ref`` so that its norm is at most ``limit``."""
+    """Scale the vehicle's (x, y) change from ``ref`` so that its norm is at most ``limit``
+    (scaled together, a differential base's step keeps its heading; nothing for a fixed base,
+    ``vs0`` < 0)."""
+    if vs0 < 0:
+        return
     ex, ey = q_ref[vs0] - ref[vs0], q_ref[vs1] - ref[vs1]
     norm = math.hypot(ex, ey)
     if norm > limit:
         q_ref[vs0] = ref[vs0] + ex * limit / norm
         q_ref[vs1] = ref[vs1] + ey * limit / norm
+
+
+def _saved_selection(saved: Mapping[str, Any]) -> RedundantAxesMask | dict[str, bool]:
+    """A saved selection: by axis name, or (states saved before the named forms) IDL fields."""
+    idl = {idl for idl, _ in IDL_FIELDS.values()}
+    if set(saved) == idl:
+        return RedundantAxesMask.from_idl(dict(saved))
+    return {str(k): v for k, v in saved.items()}
+
+
+def _saved_limits(saved: Mapping[str, Any]) -> RedundantLimit | dict[str, tuple[float, float]]:
+    """Saved limits: ``{axis: [lower, upper]}``, or (older states) the IDL structure."""
+    if all(isinstance(v, Mapping) for v in saved.values()):
+        return RedundantLimit.from_idl(dict(saved))
+    return {str(k): (float(v[0]), float(v[1])) for k, v in saved.items()}
 
 
 class RedundancySolutionCore:
@@ -132,8 +153,10 @@ class RedundancySolutionCore:
         self._active = np.array(r.active)
         self._n = r.n_active
         self._arm_cols = [np.array(r.active_arm(a)) for a in self.kinematics.arm_names]
-        self._vehicle = r.active_vehicle
-        self._vehicle_slots = [r.active[i] for i in self._vehicle]
+        # the base's active columns and slots (x, y, θ); -1 for a fixed base (no base axes)
+        self._vehicle = r.active_vehicle if r.vehicle is not None else (-1, -1, -1)
+        self._differential = r.base_kind == "differential"  # no sideways steps (solver.drive_*)
+        self._vehicle_slots = [r.active[i] if i >= 0 else -1 for i in self._vehicle]
         self._redundant_to_si = np.array([a.to_si for a in r.redundant])
         lower, upper, velocity = r.active_limits
         self._model_lower, self._model_upper = lower, upper
@@ -175,10 +198,8 @@ class RedundancySolutionCore:
         self._mode = Mode.CP
         self._type = RightLeft.DUAL
         self._hold = False
-        self._mask = RedundantAxesMask()
-        self._selection = self._mask.by_axis()
-        self._limits = self.default_limits()
-        self._limit_by_axis = self._limits.by_axis()
+        self._selection = {name: True for name in r.redundant_names}  # all, as the IDL's
+        self._limit_by_axis = self.default_limits_by_axis()
         self._plan: CyclePlan = self._make_plan()
         self._frame = OriginalFrame()
         self._frame_array = np.zeros(3)  # (x, y, θ) of O in odometry, for the compiled cycle
@@ -212,24 +233,17 @@ class RedundancySolutionCore:
         )
 
     # ============================================================== service operations
+    def default_limits_by_axis(self) -> dict[str, LimitValue]:
+        """The robot model's limits by redundant-axis name (port units). Elbow angles and
+        dummy axes: ±180°; a coordinate the model leaves unbounded (vehicle θ): ±3600° (ten
+        turns), so that every default is finite and can be sent back as it is."""
+        return service_forms.default_limits(
+            self.robot, self._axis_column, self._model_lower, self._model_upper, UNBOUNDED
+        )
+
     def default_limits(self) -> RedundantLimit:
-        """The robot model's limits as a :class:`RedundantLimit` (port units). Elbow angles and
-        the dummy waist axes: ±180°; a coordinate the model leaves unbounded (vehicle θ):
-        ±3600° (ten turns), so that every default is finite and can be sent back as it is."""
-        r = self.robot
-        values: dict[str, LimitValue] = {}
-        for field_name, (_, axis_name) in IDL_FIELDS.items():
-            axis = r.redundant[r.redundant_index(axis_name)]
-            col = self._axis_column.get(axis_name)
-            if axis.arm is not None:
-                lo, hi = -math.pi, math.pi
-            elif col is not None:
-                lo, hi = float(self._model_lower[col]), float(self._model_upper[col])
-            else:
-                lo, hi = -math.pi, math.pi
-            lo, hi = max(lo, -UNBOUNDED), min(hi, UNBOUNDED)
-            values[field_name] = LimitValue(upper=hi / axis.to_si, lower=lo / axis.to_si)
-        return RedundantLimit(**values)
+        """:meth:`default_limits_by_axis` as the IDL's :class:`RedundantLimit` (SmartPal5)."""
+        return RedundantLimit.from_axes(self.default_limits_by_axis())
 
     def select_mode(self, mode: int, type: int, is_hold_other_arm: bool) -> ReturnID:
         """``selectMode``: the motion function. Held/kept control points and unselected elbow
@@ -248,18 +262,17 @@ class RedundancySolutionCore:
         hold = " (HOLD of the other arm)" if self._hold else ""
         return ReturnID(ReturnCode.OK, f"mode {self._mode.name}, type {self._type.name}{hold}")
 
-    def select_redundancy(self, redundancy: RedundantAxesMask) -> ReturnID:
-        """``selectRedundancy``: which redundant axes mode 0 may use."""
-        if not isinstance(redundancy, RedundantAxesMask):
-            return ReturnID(ReturnCode.BAD_ARGUMENT, "expected a RedundantAxesMask")
-        bad = [k for k, v in vars(redundancy).items() if not isinstance(v, bool | np.bool_)]
-        if bad:
-            return ReturnID(ReturnCode.BAD_ARGUMENT, f"mask fields must be booleans: {bad}")
-        self._mask = redundancy
-        self._selection = redundancy.by_axis()
+    def select_redundancy(self, redundancy: RedundantAxesMask | Mapping[str, bool]) -> ReturnID:
+        """``selectRedundancy``: which redundant axes mode 0 may use — the IDL's
+        :class:`RedundantAxesMask` (SmartPal5) or, on any robot, ``{axis name: bool}`` (axes
+        left out: not used). An unknown name is refused and changes nothing."""
+        selection = service_forms.selection_from(self.robot, redundancy)
+        if isinstance(selection, str):
+            return ReturnID(ReturnCode.BAD_ARGUMENT, selection)
+        self._selection = selection
         self._latch[1] = 1
         self._set_plan(self._make_plan())
-        chosen = [k for k, v in redundancy.by_axis().items() if v]
+        chosen = [k for k, v in selection.items() if v]
         return ReturnID(ReturnCode.OK, f"redundant axes: {', '.join(chosen) or 'none'}")
 
     def set_control_point_offset(self, type: int, offset: Any) -> ReturnID:
@@ -282,23 +295,33 @@ class RedundancySolutionCore:
         self._values = None  # of the old control points
         return ReturnID(ReturnCode.OK, f"offset set for {RightLeft(type).name}")
 
-    def set_redundant_axes_limit(self, limit: RedundantLimit) -> ReturnID:
-        """``setRedundantAxesLimit``: movable ranges of the redundant axes (mode 0)."""
-        if not isinstance(limit, RedundantLimit):
-            return ReturnID(ReturnCode.BAD_ARGUMENT, "expected a RedundantLimit")
-        for name, value in vars(limit).items():
-            if not isinstance(value, LimitValue):
-                return ReturnID(ReturnCode.BAD_ARGUMENT, f"{name}: expected a LimitValue")
-            problem = value.problem()
-            if problem is not None:
-                code = (
-                    ReturnCode.LOWER_ABOVE_UPPER
-                    if "lower" in problem and ">" in problem
-                    else ReturnCode.NOT_FINITE
-                )
-                return ReturnID(code, f"{name}: {problem}")
-        self._limits = limit
-        self._limit_by_axis = limit.by_axis()
+    def set_redundant_axes_limit(
+        self, limit: RedundantLimit | Mapping[str, tuple[float, float] | LimitValue]
+    ) -> ReturnID:
+        """``setRedundantAxesLimit``: movable ranges of the redundant axes (mode 0) — the IDL's
+        :class:`RedundantLimit` (SmartPal5) or, on any robot, ``{axis name: (lower, upper)}`` in
+        port units (axes left out keep their limits). A bad value changes nothing."""
+        if isinstance(limit, RedundantLimit):
+            for name, value in vars(limit).items():
+                if not isinstance(value, LimitValue):
+                    return ReturnID(ReturnCode.BAD_ARGUMENT, f"{name}: expected a LimitValue")
+                problem = value.problem()
+                if problem is not None:
+                    code = (
+                        ReturnCode.LOWER_ABOVE_UPPER
+                        if "lower" in problem and ">" in problem
+                        else ReturnCode.NOT_FINITE
+                    )
+                    return ReturnID(code, f"{name}: {problem}")
+        limits = service_forms.limits_from(self.robot, self._limit_by_axis, limit)
+        if isinstance(limits, str):
+            code = ReturnCode.BAD_ARGUMENT
+            if "non-finite" in limits:
+                code = ReturnCode.NOT_FINITE
+            elif "lower" in limits and ">" in limits:
+                code = ReturnCode.LOWER_ABOVE_UPPER
+            return ReturnID(code, limits)
+        self._limit_by_axis = limits
         self._set_plan(self._make_plan())
         return ReturnID(ReturnCode.OK, "redundant-axis limits set")
 
@@ -307,6 +330,8 @@ class RedundancySolutionCore:
         control points keep their pose in the world."""
         if self._last_q_port is None:
             return ReturnID(ReturnCode.NO_STATE, "no valid q_cur_in received yet")
+        if self.robot.vehicle is None:
+            return ReturnID(ReturnCode.OK, "a fixed base: O stays the frame of the URDF root")
         q_odom = self._last_q_port * self._to_si
         vx, vy, vt = (float(q_odom[s]) for s in self._vehicle_slots)
         self._set_frame(OriginalFrame(vx, vy, vt))
@@ -335,8 +360,8 @@ class RedundancySolutionCore:
             "mode": int(self._mode),
             "type": int(self._type),
             "hold_other_arm": self._hold,
-            "redundancy": self._mask.to_idl(),
-            "limits": self._limits.to_idl(),
+            "redundancy": dict(self._selection),
+            "limits": {k: [v.lower, v.upper] for k, v in self._limit_by_axis.items()},
             "offsets": [
                 transform_to_hg_matrix(self.kinematics.offset(arm))
                 for arm in range(self.kinematics.n_arms)
@@ -355,8 +380,8 @@ class RedundancySolutionCore:
                     "select_mode",
                     (int(state["mode"]), int(state["type"]), bool(state["hold_other_arm"])),
                 ),
-                ("select_redundancy", (RedundantAxesMask.from_idl(state["redundancy"]),)),
-                ("set_redundant_axes_limit", (RedundantLimit.from_idl(state["limits"]),)),
+                ("select_redundancy", (_saved_selection(state["redundancy"]),)),
+                ("set_redundant_axes_limit", (_saved_limits(state["limits"]),)),
             ]
             sides = (RightLeft.RIGHT, RightLeft.LEFT)[: self.kinematics.n_arms]
             offsets = list(state["offsets"])
@@ -421,11 +446,23 @@ class RedundancySolutionCore:
 
     @property
     def redundancy(self) -> RedundantAxesMask:
-        return self._mask
+        """The selection as the IDL's mask (SmartPal5; :attr:`selection` on any robot)."""
+        return RedundantAxesMask.from_axes(self._selection)
+
+    @property
+    def selection(self) -> dict[str, bool]:
+        """Which redundant axes mode 0 may use, by axis name."""
+        return dict(self._selection)
 
     @property
     def limits(self) -> RedundantLimit:
-        return self._limits
+        """The limits as the IDL's structure (SmartPal5; :attr:`limits_by_axis` on any robot)."""
+        return RedundantLimit.from_axes(self._limit_by_axis)
+
+    @property
+    def limits_by_axis(self) -> dict[str, LimitValue]:
+        """The redundant-axis limits by axis name (port units)."""
+        return dict(self._limit_by_axis)
 
     @property
     def original_frame(self) -> OriginalFrame:
@@ -471,7 +508,7 @@ class RedundancySolutionCore:
                 a_off, a_on, b_off, b_on, cfg.damping.threshold, cfg.damping.max_damping,
                 SWIVEL_MARGIN,
             ]),
-            iscalars=np.array([cfg.max_iterations], dtype=np.int64),
+            iscalars=np.array([cfg.max_iterations, int(self._differential)], dtype=np.int64),
             slot_lower=self._slot_lower,
             slot_upper=self._slot_upper,
             slot_step=self._slot_step,
@@ -702,8 +739,9 @@ class RedundancySolutionCore:
         self._last_q_port = q_port
         x_virtual = q_odom.copy()
         vs = self._vehicle_slots
-        xo, yo, to = self._frame.to_original(q_odom[vs[0]], q_odom[vs[1]], q_odom[vs[2]])
-        x_virtual[vs[0]], x_virtual[vs[1]], x_virtual[vs[2]] = xo, yo, to
+        if vs[0] >= 0:
+            xo, yo, to = self._frame.to_original(q_odom[vs[0]], q_odom[vs[1]], q_odom[vs[2]])
+            x_virtual[vs[0]], x_virtual[vs[1]], x_virtual[vs[2]] = xo, yo, to
         kin = self.kinematics
         kin.update(x_virtual)
         x = x_virtual[self._active]
@@ -793,7 +831,14 @@ class RedundancySolutionCore:
 
         sJ, se = stack(strict)
         tJ, te = stack(tasks)
-        vx, vy, _ = self._vehicle
+        vx, vy, vt = self._vehicle
+        bounds = (lower, upper)
+        if self._differential:  # solve for the forward distance v in place of (Δx, Δy)
+            for J in (sJ, tJ, *(s.jacobian[None, :] for s in swivel_limits)):
+                drive_columns(J, J.shape[0], vx, vy, float(x[vt]))
+            free, lower, upper = free.copy(), lower.copy(), upper.copy()
+            free[vy] = False
+            lower[[vx, vy]], upper[[vx, vy]] = -math.inf, math.inf
         problem = StepProblem(
             x=x,
             free=free,
@@ -805,21 +850,26 @@ class RedundancySolutionCore:
             task_J=tJ,
             task_e=te,
             weights=self._weights,
-            planar=(vx, vy, float(self._velocity[vx] * dt)),
+            planar=(vx, vy, float(self._velocity[vx] * dt)) if vx >= 0 else None,
             swivel_limits=swivel_limits,
         )
         result = solve_step(problem, cfg.damping, cfg.max_iterations)
         dx = result.dx
+        if self._differential:
+            drive_step(x, dx, vx, vy, vt, bounds[0], bounds[1], True)
         if plan.swivel_limit.any():
             dx = self._respect_swivel_limits(x_virtual, dx)
+            if self._differential:  # a shortened step turns less: lay it on its new heading
+                drive_step(x, dx, vx, vy, vt, bounds[0], bounds[1], False)
 
         # command: q_ref = q_cur + Δ (the vehicle's Δ rotated from O back to odometry)
         dq = np.zeros(self.robot.n_slots)
         dq[self._active] = dx
-        c, s = math.cos(self._frame.theta), math.sin(self._frame.theta)
-        dxo, dyo = dq[vs[0]], dq[vs[1]]
-        dq[vs[0]], dq[vs[1]] = c * dxo - s * dyo, s * dxo + c * dyo
-        self._keep_vehicle_in_range(q_odom, dq)
+        if vs[0] >= 0:
+            c, s = math.cos(self._frame.theta), math.sin(self._frame.theta)
+            dxo, dyo = dq[vs[0]], dq[vs[1]]
+            dq[vs[0]], dq[vs[1]] = c * dxo - s * dyo, s * dxo + c * dyo
+            self._keep_vehicle_in_range(q_odom, dq)
         q_ref = q_port + dq / self._to_si
         self._limit_command(q_port, q_ref, dq)
         converged = all(err <= tol for err, tol in checks)

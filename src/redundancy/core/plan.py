@@ -70,8 +70,9 @@ def make_plan(
     for a in controlled:
         free[list(robot.active_arm(arms[a]))] = True
     lower, upper = model_lower.copy(), model_upper.copy()
-    vx, vy, _ = robot.active_vehicle
-    lower[[vx, vy]], upper[[vx, vy]] = -math.inf, math.inf
+    if robot.vehicle is not None:
+        vx, vy, _ = robot.active_vehicle
+        lower[[vx, vy]], upper[[vx, vy]] = -math.inf, math.inf
     arm_role = np.full(len(arms), ARM_NONE, dtype=np.int64)
     elbow_task = np.full(len(arms), ELBOW_NONE, dtype=np.int64)
     elbow_redun = np.array([robot.redundant_index(f"{a}_elbow") for a in arms], dtype=np.int64)

@@ -7,6 +7,7 @@ to the IDL's camelCase fields. Units are the port's: mm for vehicle x/y, degree 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from enum import IntEnum
 from typing import Any, Self
@@ -64,7 +65,9 @@ class ReturnID:
         return self.id == 0
 
 
-# snake_case field → IDL field and redundant axis (robot description) name
+# snake_case field → IDL field and redundant axis (robot description) name: the IDL structures
+# are SmartPal5's (a robot whose redundant axes are these names); any robot takes the named forms
+# of redundancy.core.service_forms
 IDL_FIELDS: dict[str, tuple[str, str]] = {
     "right_elbow": ("rightElbow", "right_elbow"),
     "left_elbow": ("leftElbow", "left_elbow"),
@@ -96,6 +99,11 @@ class RedundantAxesMask:
 
     def to_idl(self) -> dict[str, bool]:
         return {IDL_FIELDS[k][0]: v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_axes(cls, selection: Mapping[str, bool]) -> Self:
+        """The inverse of :meth:`by_axis` (every IDL axis name must be given)."""
+        return cls(**{k: bool(selection[axis]) for k, (_, axis) in IDL_FIELDS.items()})
 
     @classmethod
     def from_idl(cls, data: dict[str, Any]) -> Self:
@@ -135,6 +143,11 @@ class RedundantLimit:
 
     def by_axis(self) -> dict[str, LimitValue]:
         return {IDL_FIELDS[f.name][1]: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_axes(cls, limits: Mapping[str, LimitValue]) -> Self:
+        """The inverse of :meth:`by_axis` (every IDL axis name must be given)."""
+        return cls(**{k: limits[axis] for k, (_, axis) in IDL_FIELDS.items()})
 
     def to_idl(self) -> dict[str, dict[str, float]]:
         return {
