@@ -133,3 +133,27 @@ def test_console_entry_points() -> None:
         done = subprocess.run(command, capture_output=True, text=True, timeout=60, check=False)
         assert done.returncode == 0, done.stderr
         assert "redundancy" in done.stdout
+
+
+@pytest.mark.parametrize("name", ["tiago_dual", "pr2", "tiago_pro"])
+def test_demo_on_another_robot(name: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """``redundancy demo --robot NAME``: the robot's own slots, its home, its closed loop."""
+    assert cli.main(["demo", "--robot", name, "--duration", "0.5", "--every", "0.25"]) == 0
+    out = capsys.readouterr().out
+    robot = redundancy.load_robot(name)
+    assert f"Robot: {robot.name}" in out and f"{robot.n_slots} slots" in out
+    table = out.split("Virtual model", 1)[1].split("Active coordinates", 1)[0]
+    assert all(slot.name in table for slot in robot.slots)
+    assert "PROBLEM" not in out
+
+
+def test_a_bad_robot_file_is_one_line_not_a_traceback(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "mine.yaml"
+    arms = "arms: {right: {joints: [a, b, c, d, e, f], hand: h}}\n"
+    path.write_text("format: 1\nname: Mine\nurdf: nowhere.urdf\n" + arms)
+    assert cli.main(["demo", "--robot", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"redundancy demo: {path}:3: urdf: no URDF file at ")
+    assert "Traceback" not in err

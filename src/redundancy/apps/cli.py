@@ -106,6 +106,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout
         return 0
+    except ValueError as error:
+        from redundancy.model import RobotFileError  # loaded by then: the command read a file
+
+        if not isinstance(error, RobotFileError):
+            raise
+        print(f"redundancy {args.command}: {error}", file=sys.stderr)  # FILE:LINE: KEY: …
+        return 2
 
 
 if __name__ == "__main__":

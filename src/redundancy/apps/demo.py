@@ -71,6 +71,13 @@ def _positive_float(text: str) -> float:
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy demo``."""
     parser.add_argument(
+        "--robot",
+        default="smartpal5",
+        metavar="NAME|FILE",
+        help="a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file "
+        "(default: smartpal5)",
+    )
+    parser.add_argument(
         "--duration",
         type=_positive_float,
         default=2.0,
@@ -102,7 +109,7 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
 
     from redundancy.model import load_robot
 
-    robot = load_robot()
+    robot = load_robot(getattr(args, "robot", "smartpal5"))
     q_port = comfortable_pose(robot)
     print_robot(robot, write)
     write()
