@@ -16,7 +16,7 @@ from .core import (
     ReturnID,
     RightLeft,
 )
-from .model import RobotDescription, load_robot
+from .model import RobotDescription, RobotFileError, load_robot, shipped_robots
 
 __version__ = "0.1.0"
 
@@ -32,5 +32,7 @@ __all__ = [
     "ReturnID",
     "RightLeft",
     "RobotDescription",
+    "RobotFileError",
     "load_robot",
+    "shipped_robots",
 ]
