@@ -32,8 +32,11 @@ def _robot(name: str) -> RobotDescription:
 
 
 def _start(core: rd.RedundancySolutionCore) -> tuple[ClosedLoop, np.ndarray]:
+    """The closed loop from home, and the hands' poses there (read from another core: a cycle
+    of ``core`` itself would command a motion the loop then does not start from)."""
     loop = ClosedLoop(core, core.robot.home_port())
-    out = core.execute(loop.q, IDENTITY24)  # the hands where they are (mode CP, DUAL)
+    probe = rd.RedundancySolutionCore(DT, robot=core.robot)
+    out = probe.execute(loop.q, IDENTITY24)
     assert out.xyzR_out is not None
     return loop, np.asarray(out.xyzR_out, dtype=float)
 
@@ -159,8 +162,9 @@ def test_implementations_in_lockstep(name: str) -> None:
     cores = [rd.RedundancySolutionCore(DT, robot=robot, implementation=i) for i in
              ("compiled", "reference")]  # fmt: skip
     q = robot.home_port()
-    start = np.asarray(cores[0].execute(q, IDENTITY24).xyzR_out, dtype=float)
-    cores[1].execute(q, IDENTITY24)
+    start = np.asarray(
+        rd.RedundancySolutionCore(DT, robot=robot).execute(q, IDENTITY24).xyzR_out, dtype=float
+    )
     goal = start.copy()
     goal[:3] += (150.0, -200.0, 50.0)
     for _ in range(150):
@@ -250,7 +254,7 @@ def test_a_fixed_base_has_no_base_axes_and_keeps_its_frame() -> None:
     robot = _robot("synthetic")
     core = rd.RedundancySolutionCore(DT, robot=robot)
     assert robot.redundant_names == ("lift", "yaw", "pitch", "right_elbow", "left_elbow")
-    _start(core)  # a valid q_cur_in first
+    assert core.execute(robot.home_port(), IDENTITY24).error is None  # a valid q_cur_in first
     reply = core.reset_original_frame()
     assert reply.ok and "fixed base" in reply.comment
     assert (core.original_frame.x, core.original_frame.y, core.original_frame.theta) == (0, 0, 0)

@@ -69,7 +69,8 @@ def _vehicle_reach(robot: RobotDescription) -> float:
     """The largest |x|, |y| [m] of the vehicle in odometry that is plausible."""
     lower, upper, _ = robot.slot_limits
     slots = robot.slots_of_kind(SlotKind.VEHICLE_X) + robot.slots_of_kind(SlotKind.VEHICLE_Y)
-    return max(max(abs(float(lower[k])), abs(float(upper[k]))) for k in slots) + DISTANCE_MARGIN
+    reach = max((max(abs(float(lower[k])), abs(float(upper[k]))) for k in slots), default=0.0)
+    return reach + DISTANCE_MARGIN  # a fixed base: 0 + the margin
 
 
 def virtual_bounds(robot: RobotDescription) -> list[Bounds]:
