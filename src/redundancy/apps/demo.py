@@ -71,6 +71,13 @@ def _positive_float(text: str) -> float:
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy demo``."""
     parser.add_argument(
+        "--robot",
+        default="smartpal5",
+        metavar="NAME|FILE",
+        help="a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file "
+        "(default: smartpal5)",
+    )
+    parser.add_argument(
         "--duration",
         type=_positive_float,
         default=2.0,
@@ -102,7 +109,7 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
 
     from redundancy.model import load_robot
 
-    robot = load_robot()
+    robot = load_robot(getattr(args, "robot", "smartpal5"))
     q_port = comfortable_pose(robot)
     print_robot(robot, write)
     write()
@@ -115,15 +122,10 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
 
 # ------------------------------------------------------------------------------ helpers
 def comfortable_pose(robot: RobotDescription) -> FloatArray:
-    """Both arms J1 = 20°, J2 = −10°, J4 = 60°, every other slot 0 (port units). (q = 0 is a
-    degenerate case: straight hanging arms leave the elbow angle undefined.)"""
-    import numpy as np
-
-    q = np.zeros(robot.n_slots)
-    for arm in robot.arms:
-        s = robot.arm_slots(arm)
-        q[s[0]], q[s[1]], q[s[3]] = 20.0, -10.0, 60.0
-    return q
+    """The robot file's ``home`` in port units (SmartPal5: both arms J1 = 20°, J2 = −10°,
+    J4 = 60°, every other slot 0; q = 0 is a degenerate case: straight hanging arms leave the
+    elbow angle undefined)."""
+    return robot.home_port()
 
 
 def _num(value: float, digits: int = 2) -> str:
@@ -232,11 +234,14 @@ def print_robot(robot: RobotDescription, write: Writer) -> None:
         write, f"Redundant axes (redun_ref_in / redun_cur_out, {len(axes)}): {', '.join(axes)}"
     )
     v = robot.vehicle
-    write(
-        f"Vehicle: planar x, y, θ; at most {v.max_speed * 1e3:.0f} mm/s (norm of x, y) and "
-        f"{math.degrees(v.max_yaw_rate):.0f} deg/s; drive {v.drive_kind} "
-        f"({len(v.wheels)} wheels)"
-    )
+    if v is None:
+        write("Base: fixed")
+    else:
+        write(
+            f"Vehicle: planar x, y, θ; at most {v.max_speed * 1e3:.0f} mm/s (norm of x, y) and "
+            f"{math.degrees(v.max_yaw_rate):.0f} deg/s; drive {v.drive_kind} "
+            f"({len(v.wheels)} wheels)"
+        )
     arms = ", ".join(
         f"{a.name} (S {a.shoulder}, E {a.elbow}, W {a.wrist}, hand {a.hand})"
         for a in robot.arms.values()
