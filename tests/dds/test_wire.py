@@ -162,6 +162,19 @@ def test_redundancy_config_requests_round_trip(
     assert [type(a) for a in call.args] == [type(e) for e in expected]
 
 
+def test_a_received_request_names_an_operation_of_the_interface_and_a_right_left() -> None:
+    from redundancy.rtc.dds.services import RedundancyConfigRequest
+
+    codec = RedundancyConfigCodec()
+    for name in ["execute", "service_state", "", "select_mode_x"]:  # no other method
+        with pytest.raises(UnknownOperationError, match="no operation"):
+            codec.decode_request(RedundancyConfigRequest(operation=name))
+    seven = RedundancyConfigRequest(operation="selectMode")
+    seven.type = 7  # type: ignore[assignment]  # what a foreign writer could send
+    with pytest.raises(ValueError, match="no RightLeft"):
+        codec.decode_request(seven)
+
+
 def test_keyword_arguments_and_replies() -> None:
     codec = RedundancyConfigCodec()
     message = codec.encode_request(

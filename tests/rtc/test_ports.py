@@ -139,3 +139,32 @@ def test_invalid_port_names_are_rejected() -> None:
         OutPort("q.ref", int)
     with pytest.raises(ValueError, match="invalid port name"):
         InPort("1st", int)
+
+
+def test_a_guarded_port_refuses_bad_offers_keeps_its_value_and_logs_once_per_episode(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    import logging
+
+    inp: InPort[float] = InPort("x_in", float, "C")
+    inp.set_guard(lambda v: None if math.isfinite(v) else f"{v} is not finite", max_length=1)
+    assert inp.offer(1.0, 0.0, 0.0)
+    with caplog.at_level(logging.INFO, logger="redundancy.rtc"):
+        assert not inp.offer(math.nan, 0.1, 0.1)
+        inp.refuse("too large", 0.2)
+        assert not inp.offer(math.inf, 0.3, 0.3)
+        assert inp.latest is not None and inp.latest.value == 1.0 and inp.age(0.3) == 0.3
+        assert inp.offer(2.0, 0.4, 0.4)  # ends the episode
+        assert not inp.offer(-math.inf, 0.5, 0.5)  # a second one
+    assert inp.refused == 4 and inp.refusals.episodes == 2
+    assert inp.refusals.last_reason == "-inf is not finite"
+    warnings = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert len(warnings) == 2 and "C.x_in refuses a sample: nan is not finite" in warnings[0]
+    infos = [r.getMessage() for r in caplog.records if r.levelno == logging.INFO]
+    assert infos == ["t=0.400 s: C.x_in accepts a sample again after 3 refused"]
+    assert inp.received_count == 2
+
+
+def test_an_unguarded_port_accepts_every_offer() -> None:
+    inp: InPort[float] = InPort("x_in", float, "C")
+    assert inp.offer(math.nan, 0.0, 0.0) and inp.refused == 0

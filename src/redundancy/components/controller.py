@@ -57,6 +57,7 @@ from ..model.description import RobotDescription, load_robot
 from ..model.ports import PortLayout, TimedDoubleSeq, from_si, port_catalog, to_si, validate
 from ..rtc import Component, InPort, Parameter, register_component
 from .controller_model import ControllerCore
+from .input_guard import guard_in_ports
 from .staleness import StaleWatch, max_age_parameter
 
 __all__ = ["SmartPalController"]
@@ -138,6 +139,7 @@ class SmartPalController(Component):
         self._layout_q_cur_in: PortLayout = ports["q_cur_in"]
         self._layout_q_arm_ref_in: PortLayout = ports["q_arm_ref_in"]
         self._layout_q_cur_out: PortLayout = ports["q_cur_out"]
+        guard_in_ports(self, ports)
         self.core = self._build_core()  # checks the parameters now
 
     def on_activated(self) -> None:

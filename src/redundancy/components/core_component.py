@@ -42,13 +42,21 @@ stale, with its age; an info line when all are fresh again, with how long they w
 The next fresh value ends the episode. In-process every input is renewed every cycle, so
 nothing changes there.
 
+**Foreign writers.** Every in-port is guarded by its layout (:mod:`.input_guard`): over DDS a
+sample that does not fit it (wrong length, NaN, a value beyond its plausible range, 10⁶
+numbers) is refused before it reaches the port, counted (``refused_samples``, ``state_out``'s
+``refused``) and logged once per episode; the port keeps its last good value (which then ages
+and goes stale like a missing input). In-process the core still rejects such a cycle itself.
+
 **State.** ``state_out`` is written every cycle the core runs (also while it holds): the cycle
 time, the core's mode, type and HOLD flag, the number of ``RedundancyConfig`` operations it
 has served (:attr:`ObservedCore.config_calls`), whether the cycle was rejected or held on
-stale inputs, the original frame O, ``status_out``, and the values of the cycle: the control
-points and their targets, the redundant axes and their targets, the command (NaN where there
-is none). It is what the run's metrics need, in one sample per cycle, so that an observer in
-another process computes them as in-process (``docs/sample-system.md``).
+stale inputs, how many in-port samples were refused so far (``refused``: samples from another
+process that do not fit the port's layout, :mod:`.input_guard`), the original frame O,
+``status_out``, and the values of the cycle: the control points and their targets, the
+redundant axes and their targets, the command (NaN where there is none). It is what the run's
+metrics need, in one sample per cycle, so that an observer in another process computes them as
+in-process (``docs/sample-system.md``).
 
 **Saved service state.** With ``state_file`` set, the component writes the core's service
 state (:meth:`~redundancy.core.RedundancySolutionCore.service_state`: mode, type, HOLD, mask,
@@ -85,6 +93,7 @@ from redundancy.model import RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog
 from redundancy.rtc import Component, InPort, OutPort, Parameter, register_component
 
+from .input_guard import guard_in_ports
 from .staleness import StaleWatch, max_age_parameter
 
 __all__ = [
@@ -117,6 +126,7 @@ STATE_HEADER: tuple[tuple[str, str], ...] = (
     ("config_calls", "-"),
     ("rejected", "flag"),
     ("stale", "-"),
+    ("refused", "-"),
     ("frame_x", "mm"),
     ("frame_y", "mm"),
     ("frame_theta", "deg"),
@@ -163,8 +173,9 @@ def state_layout(robot: RobotDescription | None = None) -> StateLayout:
         "state_out",
         "out",
         fields,
-        doc="the core's cycle: time, mode, type, HOLD, config calls, rejected, stale, O, "
-        "status, then xyzR_out, xyzR_in, redun_cur_out, redun_ref_in, q_ref_out",
+        doc="the core's cycle: time, mode, type, HOLD, config calls, rejected, stale, refused "
+        "in-port samples, O, status, then xyzR_out, xyzR_in, redun_cur_out, redun_ref_in, "
+        "q_ref_out",
     )
     return StateLayout(layout, {name: k for k, (name, _) in enumerate(STATE_HEADER)}, blocks)
 
@@ -269,6 +280,8 @@ class RedundancySolutionCoreComponent(Component):
         self.status_out = self.add_out_port("status_out", TimedDoubleSeq)
         self.state_out = self.add_out_port("state_out", TimedDoubleSeq)
         self.toRedundancy = self.add_provided_service("toRedundancy", INTERFACE, self.core)
+        guard_in_ports(self, layouts)
+        self._in_ports_guarded = (self.q_cur_in, self.xyzR_in, self.redun_ref_in)
         self.state_layout = state_layout(self.core.robot)
         ports: dict[str, InPort[Any] | OutPort[Any]] = {
             "xyzR_out": self.xyzR_out,
@@ -423,6 +436,7 @@ class RedundancySolutionCoreComponent(Component):
             float(core.config_calls),
             float(rejected),
             float(stale),
+            float(sum(port.refused for port in self._in_ports_guarded)),
             frame.x * 1e3,
             frame.y * 1e3,
             math.degrees(frame.theta),

@@ -39,6 +39,7 @@ from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
 from ..model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
 from ..rtc import Component, Parameter, RequiredService, ServiceUnavailable, register_component
 from ..rtc.ports import OutPort
+from .input_guard import guard_in_ports
 from .scenario import Scenario, load_scenario
 from .scenario_plan import TARGET_PORTS, Plan, PlannedPhase, ServiceCall, compile_plan
 
@@ -126,6 +127,7 @@ class Planner(Component):
             "toRedundancy", "RedundancyConfig"
         )
         self._flag_layout = port_catalog().layout("Planner", "flag_arm_in")
+        guard_in_ports(self, {"flag_arm_in": self._flag_layout})
         self._outs: dict[str, OutPort[TimedDoubleSeq]] = {
             port: self.out_ports[port] for port in TARGET_PORTS
         }

@@ -55,6 +55,7 @@ from redundancy.rtc import Component, InPort, Parameter, register_component
 from redundancy.sim import N_REAL, Simulator
 from redundancy.sim.engine import Mode
 
+from .input_guard import guard_in_ports
 from .staleness import StaleWatch, max_age_parameter
 
 __all__ = ["MAX_TIMESTEP_S", "VEHICLE_LAYOUT", "SimulatorComponent", "StepHook"]
@@ -154,6 +155,7 @@ class SimulatorComponent(Component):
         self.ddq_ref_in = self.add_in_port("ddq_ref_in", TimedDoubleSeq)
         self.q_cur_out = self.add_out_port("q_cur_out", TimedDoubleSeq)
         self.vehicle_out = self.add_out_port("vehicle_out", TimedDoubleSeq)
+        guard_in_ports(self, self._layouts)
         self.drive = OmniDrive.from_robot(self.robot)
         self._wheels = np.array(
             [self._real_slot_of(w.joint) for w in self.robot.vehicle.wheels], dtype=np.intp

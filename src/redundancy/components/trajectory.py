@@ -67,6 +67,7 @@ from ..model.ports import (
     validate,
 )
 from ..rtc import Component, InPort, Parameter, register_component
+from .input_guard import guard_in_ports
 from .trajectory_channels import AxisGroup, TrajectoryGenerator
 
 __all__ = ["AXIS_TARGET_PORTS", "HAND_TARGET_PORTS", "TrajectoryCalculation"]
@@ -148,6 +149,7 @@ class TrajectoryCalculation(Component):
         self._layout_poses_out = ports["xyzR_ref_out"]
         self._layout_axes_out = ports["redun_ref_out"]
         self._layout_flag = ports["plan_flag_out"]
+        guard_in_ports(self, ports)
         pose_names = self._layout_poses_out.pose_names
         self._hands = [
             _HandTarget(self.in_ports[name], ports[name], pose_names.index(arm))

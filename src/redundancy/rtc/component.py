@@ -138,6 +138,12 @@ class Component:
         return self._in_ports
 
     @property
+    def refused_samples(self) -> dict[str, int]:
+        """Samples each in-port refused so far (its guard, or the transport before decoding:
+        :mod:`redundancy.rtc.guard`), by port name."""
+        return {name: port.refused for name, port in self._in_ports.items()}
+
+    @property
     def out_ports(self) -> Mapping[str, OutPort[Any]]:
         """The data out-ports, by name, in declaration order."""
         return self._out_ports

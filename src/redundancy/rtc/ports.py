@@ -10,16 +10,21 @@ keeps what arrives according to its :class:`ConnectorPolicy`:
   the queue is full the oldest sample is dropped (and counted in :attr:`InPort.dropped`).
 
 Ports do not know the transport: connectors (see :mod:`redundancy.rtc.transport`) call
-:meth:`InPort.receive`.
+:meth:`InPort.receive`, or :meth:`InPort.offer` for a value from a writer that cannot be
+trusted (another participant of a DDS domain): it passes the port's :class:`InputGuard` first
+(:mod:`redundancy.rtc.guard`), and a refused value never reaches the port.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Generic, Literal, TypeVar
 
+from redundancy.rtc.guard import InputGuard, Refusals
 from redundancy.rtc.naming import check_name
 from redundancy.rtc.sample import Sample
 
@@ -132,6 +137,46 @@ class InPort(_Port, Generic[T]):
         self.received_count = 0
         self.dropped = 0
         """Samples lost because the fifo was full (always 0 under ``newest``)."""
+        self.guard: InputGuard | None = None
+        """What :meth:`offer` accepts (``None``: anything)."""
+        self.refusals = Refusals(self.full_name)
+        """Samples refused by the guard or by the transport (:attr:`refused`), logged once per
+        episode."""
+
+    def set_guard(
+        self,
+        check: Callable[[Any], str | None],
+        max_length: int | None = None,
+        logger: logging.Logger | None = None,
+    ) -> None:
+        """Guard the port against untrusted writers: :meth:`offer` refuses a value for which
+        ``check(value)`` gives a reason; a transport may refuse a sample of more than
+        ``max_length`` numbers undecoded. Refusals are logged on ``logger`` (the component's)."""
+        self.guard = InputGuard(check, max_length)
+        self.refusals = Refusals(self.full_name, logger)
+
+    @property
+    def refused(self) -> int:
+        """Samples refused so far (by the guard, or by the transport before decoding)."""
+        return self.refusals.count
+
+    def offer(self, value: T, stamp: float, received: float) -> bool:
+        """:meth:`receive` ``value`` if the guard accepts it, else :meth:`refuse` it; whether
+        it was accepted (called by transports for values from untrusted writers)."""
+        guard = self.guard
+        if guard is not None:
+            reason = guard.check(value)
+            if reason is not None:
+                self.refusals.refuse(reason, received)
+                return False
+            self.refusals.accept(received)
+        self.receive(value, stamp, received)
+        return True
+
+    def refuse(self, reason: str, received: float) -> None:
+        """Count a sample refused before it could be decoded (too large, undecodable): the port
+        keeps its last good value."""
+        self.refusals.refuse(reason, received)
 
     def set_policy(self, policy: ConnectorPolicy) -> None:
         """Change the buffering policy; samples queued so far are kept up to the new length."""

@@ -380,6 +380,14 @@ def _unlimit(value: RedundantLimitIdl) -> RedundantLimit:
     )
 
 
+def _received_right_left(value: Any) -> RightLeft:
+    """The ``type`` of a received request (a foreign writer may send any 32-bit number)."""
+    number = int(getattr(value, "value", value))
+    if number not in (0, 1, 2):
+        raise ValueError(f"type {number} is no RightLeft (RIGHT=0, LEFT=1, DUAL=2)")
+    return RightLeft(number)
+
+
 class RedundancyConfigCodec:
     """Typed CDR calls of ``RedundancyConfig`` (see the module documentation).
 
@@ -427,11 +435,15 @@ class RedundancyConfigCodec:
     def decode_request(self, message: Any) -> Call:
         name = str(message.operation)
         params = _OPERATIONS.get(name)
-        if params is None:
-            return Call(name)
+        if params is None:  # only the interface's operations: no other method of the provider
+            shown = name if len(name) <= 80 else f"{name[:80]}… ({len(name)} characters)"
+            raise UnknownOperationError(
+                f"RedundancyConfig has no operation {shown!r}: expected one of "
+                f"{', '.join(_OPERATIONS)}"
+            )
         values: dict[str, Any] = {
             "mode": int(message.mode),
-            "type": RightLeft(int(message.type.value)),
+            "type": _received_right_left(message.type),
             "isHoldOtherArm": bool(message.isHoldOtherArm),
             "redundancy": _unmask(message.redundancy),
             "offset": [[float(x) for x in row] for row in message.offset],

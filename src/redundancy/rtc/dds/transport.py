@@ -25,6 +25,15 @@ for local consumers; ports of the other components (built by
 (``newest``) or the fifo length: a reader that joins late receives the newest value at once.
 Requests: reliable, volatile, keep last 16. Replies: reliable, ``TRANSIENT_LOCAL``, keep last
 16 (a reply cannot be lost to a reader not yet matched by the provider).
+
+**Foreign writers.** Any participant of the domain can write on these topics, so nothing it
+sends may stop a component or cost it its period. Samples are taken as their CDR bytes and
+decoded one by one: a data sample larger than its in-port's guard allows (``max_length``
+numbers, :mod:`redundancy.rtc.guard`) is refused by its size, undecoded; one that does not
+decode, or that the guard refuses, too (:meth:`InPort.offer`) — the port keeps its last good
+value and counts the refusal. A request larger than :data:`MAX_REQUEST_BYTES`, or one that
+does not decode or names no operation of the interface, gets an error reply (when its header
+can be read) and the provider goes on serving; a reply that does not decode is ignored.
 """
 
 from __future__ import annotations
@@ -33,12 +42,14 @@ import logging
 import math
 import os
 import secrets
+import struct
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from cyclonedds._clayer import ddspy_take
 from cyclonedds.core import (
     DDSException,
     GuardCondition,
@@ -77,6 +88,7 @@ from redundancy.rtc.dds.naming import data_topic, normalize_namespace, reply_top
 from redundancy.rtc.dds.services import CallStatus, ServiceCodec, service_codec
 from redundancy.rtc.errors import ServiceUnavailable, UnknownOperationError, WiringError
 from redundancy.rtc.execution import ExecutionContext
+from redundancy.rtc.guard import Refusals
 from redundancy.rtc.ports import NEWEST, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.service import ProvidedService, RequiredService, ServiceChannel
 
@@ -86,6 +98,8 @@ __all__ = [
     "ENV_NAMESPACE",
     "ENV_TIMED",
     "ENV_TIMEOUT",
+    "MAX_REQUEST_BYTES",
+    "SAMPLE_OVERHEAD_BYTES",
     "DdsConnector",
     "DdsOptions",
     "DdsServiceChannel",
@@ -106,6 +120,15 @@ MAX_DOMAIN_ID = 232
 SERVICE_DEPTH = 16
 _TAKE = 64
 _ANY = SampleState.Any | ViewState.Any | InstanceState.Any
+SAMPLE_OVERHEAD_BYTES = 1024
+"""What a data sample may hold besides its numbers [bytes]: the encapsulation header, the
+stamp, a layout of a few labelled dimensions. A sample larger than this plus 8 bytes per number
+of its in-port's ``max_length`` is refused undecoded."""
+MAX_REQUEST_BYTES = 1 << 16
+"""The largest service request decoded [bytes] (a ``RedundancyConfig`` request is about 300);
+a larger one gets a ``BAD_REQUEST`` reply undecoded."""
+_HEADER = struct.Struct("<Qq")
+_HEADER_BE = struct.Struct(">Qq")
 _TRUE = {"1", "true", "yes", "on"}
 
 
@@ -220,8 +243,25 @@ def _subscriptions_matched(reader: DataReader[Any]) -> int:
     return int(status.current_count)
 
 
-def _valid(samples: Iterable[Any]) -> list[Any]:
-    return [s for s in samples if s.sample_info.valid_data]
+def _take_serialized(reader: DataReader[Any]) -> tuple[list[bytes], bool]:
+    """Take up to ``_TAKE`` samples of ``reader`` as their CDR bytes (with the encapsulation
+    header), without decoding them — what ``DataReader.take`` does before it deserializes
+    (cyclonedds 0.10–11) — and whether that was all. Samples without data (disposals) are
+    left out."""
+    taken = ddspy_take(reader._ref, _ANY, _TAKE)
+    if isinstance(taken, int):
+        raise DDSException(taken, f"Occurred while taking data in {reader!r}")
+    return [data for data, info in taken if info.valid_data], len(taken) < _TAKE
+
+
+def _request_header(data: bytes) -> tuple[int, int] | None:
+    """``(guid, seq)`` of a serialized request (the first two fields after the 4-byte
+    encapsulation header), ``None`` if it is too short."""
+    if len(data) < 4 + _HEADER.size:
+        return None
+    header = _HEADER if data[1] & 1 else _HEADER_BE  # the representation's low bit: little-endian
+    guid, seq = header.unpack_from(data, 4)
+    return int(guid), int(seq)
 
 
 class _Publication:
@@ -263,31 +303,42 @@ class _Subscription:
         self.codec = codec
         self.depth = _depth(target.policy)
         self.reader: DataReader[Any] = transport._reader(topic_name, self.depth)
+        self.data_type = transport._data_type
         self.condition = ReadCondition(self.reader, _ANY)
         self.dropped = 0
-        """Samples that could not be decoded into the port's type."""
+        """Samples that could not be decoded into the port's type (refused by the port too)."""
 
     def deliver(self, now: float) -> int:
+        """Hand every sample taken to the in-port (through its guard); how many it accepted."""
         count = 0
+        target = self.target
+        guard = target.guard  # (a component may guard its ports after they are connected)
+        length = guard.max_length if guard is not None else None
+        max_bytes = SAMPLE_OVERHEAD_BYTES + 8 * length if length is not None else None
         while True:
-            batch = self.reader.take(_TAKE)
-            for message in _valid(batch):
-                try:
-                    value, stamp = self.codec.from_message(message, now)
-                except (ValueError, TypeError) as error:
-                    self.dropped += 1
-                    if self.dropped == 1:
-                        logger.warning(
-                            "%s: dropping a sample of %s that is not a %s: %s",
-                            self.target.full_name,
-                            self.topic_name,
-                            self.codec.type_name,
-                            error,
-                        )
+            batch, done = _take_serialized(self.reader)
+            for data in batch:
+                if max_bytes is not None and len(data) > max_bytes:
+                    target.refuse(
+                        f"a sample of {len(data)} bytes on {self.topic_name}: more than "
+                        f"{max_bytes} for the {length} values of the port (refused undecoded)",
+                        now,
+                    )
                     continue
-                self.target.receive(value, stamp, now)
-                count += 1
-            if len(batch) < _TAKE:
+                try:
+                    message = self.data_type.deserialize(data)
+                    value, stamp = self.codec.from_message(message, now)
+                except Exception as error:  # anything a foreign writer sends must not stop us
+                    self.dropped += 1
+                    target.refuse(
+                        f"a sample of {self.topic_name} that is not a {self.codec.type_name}: "
+                        f"{type(error).__name__}: {error}",
+                        now,
+                    )
+                    continue
+                if target.offer(value, stamp, now):
+                    count += 1
+            if done:
                 return count
 
 
@@ -349,20 +400,50 @@ class _Server:
         self.reader: DataReader[Any] = DataReader(transport.participant, request, _REQUEST_QOS)
         self.writer: DataWriter[Any] = DataWriter(transport.participant, reply, _REPLY_QOS)
         self.condition = ReadCondition(self.reader, _ANY)
+        self.clock = transport.clock
         self.served = 0
+        self.max_request_bytes = MAX_REQUEST_BYTES
+        self.refusals = Refusals(provider.full_name, logger, "request")
+        """Requests answered with an error status (``BAD_REQUEST``, ``UNKNOWN_OPERATION``),
+        logged once per episode; ``refusals.count``."""
         self.remote_consumers: set[str] = set()
         """Consumer ports of other processes bound to this provider (by the system file)."""
 
     def serve(self) -> int:
         count = 0
         while True:
-            batch = self.reader.take(_TAKE)
-            for message in _valid(batch):
-                self._answer(message)
+            batch, done = _take_serialized(self.reader)
+            for data in batch:
+                self._answer_serialized(data)
                 count += 1
-            if len(batch) < _TAKE:
+            if done:
                 self.served += count
                 return count
+
+    def _answer_serialized(self, data: bytes) -> None:
+        if len(data) > self.max_request_bytes:
+            why = f"a request of {len(data)} bytes (at most {self.max_request_bytes} are decoded)"
+            self._refuse_serialized(data, why)
+            return
+        try:
+            message = self.codec.request_type.deserialize(data)
+        except Exception as error:  # anything a foreign writer sends must not stop us
+            why = f"cannot decode the request: {type(error).__name__}: {error}"
+            self._refuse_serialized(data, why)
+            return
+        self._answer(message)
+
+    def _refuse_serialized(self, data: bytes, why: str) -> None:
+        """A request that cannot be decoded: a ``BAD_REQUEST`` reply if its header can be read."""
+        text = f"{self.provider.full_name}: {why}"
+        self.refusals.refuse(text, self.clock.now)
+        header = _request_header(data)
+        if header is not None:
+            self._reply(*header, CallStatus.BAD_REQUEST, text, None)
+
+    def _error(self, guid: int, seq: int, status: CallStatus, text: str) -> None:
+        self.refusals.refuse(text, self.clock.now)
+        self._reply(guid, seq, status, text, None)
 
     def _reply(self, guid: int, seq: int, status: CallStatus, error: str, result: Any) -> None:
         try:
@@ -376,9 +457,12 @@ class _Server:
         name = self.provider.full_name
         try:
             call = self.codec.decode_request(message)
+        except UnknownOperationError as error:
+            self._error(guid, seq, CallStatus.UNKNOWN_OPERATION, f"{name}: {error}")
+            return
         except Exception as error:
             text = f"{name} cannot decode the request: {type(error).__name__}: {error}"
-            self._reply(guid, seq, CallStatus.BAD_REQUEST, text, None)
+            self._error(guid, seq, CallStatus.BAD_REQUEST, text)
             return
         method = None
         for method_name in call.method_names():
@@ -391,8 +475,9 @@ class _Server:
                 f"{self.provider.interface} provided by {name!r} has no operation "
                 f"{call.operation!r}"
             )
-            self._reply(guid, seq, CallStatus.UNKNOWN_OPERATION, text, None)
+            self._error(guid, seq, CallStatus.UNKNOWN_OPERATION, text)
             return
+        self.refusals.accept(self.clock.now)
         try:
             result = method(*call.args, **dict(call.kwargs))
         except Exception as error:
@@ -518,11 +603,21 @@ class DdsServiceChannel:
     def _take_reply(self, seq: int) -> tuple[int, str, Any] | None:
         found: tuple[int, str, Any] | None = None
         while True:
-            batch = self._reader.take(_TAKE)
-            for message in _valid(batch):
-                if int(message.guid) == self.guid and int(message.seq) == seq:
-                    found = self.codec.decode_reply(message)
-            if len(batch) < _TAKE:
+            batch, done = _take_serialized(self._reader)
+            for data in batch:
+                if _request_header(data) != (self.guid, seq):
+                    continue  # another client's, an older call's, or too short
+                try:
+                    found = self.codec.decode_reply(self.codec.reply_type.deserialize(data))
+                except Exception as error:  # a foreign writer's reply must not stop the caller
+                    logger.warning(
+                        "%s: ignoring a reply on %s that does not decode: %s: %s",
+                        self.consumer.full_name,
+                        self.reply_topic,
+                        type(error).__name__,
+                        error,
+                    )
+            if done:
                 return found
 
     def _await_reply(self, seq: int, deadline: float, operation: str) -> tuple[int, str, Any]:
@@ -660,6 +755,12 @@ class DdsTransport:
     @property
     def connectors(self) -> tuple[DdsConnector, ...]:
         return tuple(self._connectors)
+
+    @property
+    def refused_requests(self) -> dict[str, int]:
+        """Requests each local provider answered with an error status (``BAD_REQUEST``,
+        ``UNKNOWN_OPERATION``), by ``'Component.port'``."""
+        return {name: server.refusals.count for name, server in self._servers.items()}
 
     @property
     def topics(self) -> dict[str, str]:
