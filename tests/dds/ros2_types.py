@@ -1,5 +1,7 @@
 """ROS 2-style IDL structs (what ``rosidl`` would generate from the ``.srv`` of docs/dds.md),
-to check that the ``RedundancyConfig`` request is positionally the same CDR.
+to check that the ``RedundancyConfig`` request is positionally the same CDR; and ROS 2's
+``std_msgs/msg/Float64MultiArray``, defined here independently of ``redundancy.rtc.dds``, for
+the foreign writers of ``test_foreign_writers.py``.
 
 No ``from __future__ import annotations``: Cyclone DDS reads the field annotations.
 """
@@ -59,3 +61,36 @@ class RosRequest(IdlStruct, typename="redundancy::srv::dds_::RedundancyConfig_Re
     redundancy: Mask
     offset: Float64x12
     limit: Limits
+
+
+# std_msgs, as rosidl generates them for rmw_cyclonedds (the foreign writers' data type)
+if TYPE_CHECKING:
+    RosDimensions = list["RosMultiArrayDimension"]
+    RosDoubles = list[float]
+else:
+    from cyclonedds.idl.types import sequence
+
+    RosDoubles = sequence[float64]
+
+
+@dataclass
+class RosMultiArrayDimension(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayDimension_"):
+    label: str = ""
+    size: uint32 = 0
+    stride: uint32 = 0
+
+
+if not TYPE_CHECKING:
+    RosDimensions = sequence[RosMultiArrayDimension]
+
+
+@dataclass
+class RosMultiArrayLayout(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayLayout_"):
+    dim: RosDimensions = field(default_factory=list)
+    data_offset: uint32 = 0
+
+
+@dataclass
+class RosFloat64MultiArray(IdlStruct, typename="std_msgs::msg::dds_::Float64MultiArray_"):
+    layout: RosMultiArrayLayout = field(default_factory=RosMultiArrayLayout)
+    data: RosDoubles = field(default_factory=list)
