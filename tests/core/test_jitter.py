@@ -205,3 +205,30 @@ def test_a_robot_that_stops_following_is_caught_up_with(implementation: str) -> 
     assert final.xyzR_out is not None
     mm, deg = pose_error(np.asarray(final.xyzR_out)[:12], s["goal"][:12])
     assert mm <= 0.1 and deg <= 0.01
+
+
+@pytest.mark.parametrize("name", rd.shipped_robots())
+def test_reference_continuity_holds_on_every_shipped_robot(name: str) -> None:
+    """Both hands driven 60 mm up and 40 mm forward from ``home`` (mode 0, DUAL) on each
+    shipped robot: under the jittered delays the commands are those of the loop without
+    delay, every one within the velocity limits against the previous command."""
+    robot = rd.load_robot(name)
+    runs = []
+    for delays in (None, jittered_delays(MOVE + SETTLE, seed=7)):
+        core = rd.RedundancySolutionCore(period=DT, robot=robot)
+        q0 = robot.home_port()
+        first = core.execute(q0, IDENTITY24)
+        assert first.xyzR_out is not None
+        start = np.asarray(first.xyzR_out).copy()
+        assert core.select_mode(0, DUAL, False).ok  # latch again where the robot is
+        goal = start.copy()
+        for a in (0, 1):
+            goal[12 * a : 12 * a + 12] = displaced(
+                start[12 * a : 12 * a + 12], np.array([40.0, 0.0, 60.0]), np.zeros(3)
+            )
+        none = np.zeros(robot.n_redundant)  # mode 0: no redundant-axis references
+        s = {"q0": q0, "start": start, "goal": goal, "start_redun": none, "goal_redun": none}
+        s |= {"arms": [0, 1], "mode": 0}
+        runs.append(_run(core, s, delays))
+    np.testing.assert_allclose(runs[1]["commands"], runs[0]["commands"], rtol=0, atol=1e-9)
+    assert np.ptp(runs[0]["commands"], axis=0).max() > 1.0  # the robot really moved

@@ -36,6 +36,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from redundancy.apps.component import jitter_model  # stdlib-only at import, as this module
+
 if TYPE_CHECKING:
     from redundancy.apps.report.metrics import PhaseInfo, PhaseResult, RunData
     from redundancy.apps.report.plots import LimitChange
@@ -242,13 +244,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "component (a loaded machine on purpose), e.g. "
         "'late=0.1:1-3,skip=0.02,double=0.02,seed=1'; the summary counts them",
     )
-
-
-def jitter_model(text: str) -> JitterModel:
-    """``--jitter``: a :class:`~redundancy.rtc.jitter.JitterModel` text."""
-    from redundancy.apps.component import jitter_model as parse
-
-    return parse(text)
 
 
 def run(args: argparse.Namespace) -> int:
