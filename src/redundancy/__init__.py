@@ -16,6 +16,7 @@ from .core import (
     ReturnID,
     RightLeft,
 )
+from .ik import IKResult, solve_ik
 from .model import RobotDescription, RobotFileError, load_robot, shipped_robots
 
 __version__ = "0.1.0"
@@ -23,6 +24,7 @@ __version__ = "0.1.0"
 __all__ = [
     "CoreConfig",
     "CycleOutput",
+    "IKResult",
     "LimitValue",
     "Mode",
     "RedundancySolutionCore",
@@ -35,4 +37,5 @@ __all__ = [
     "RobotFileError",
     "load_robot",
     "shipped_robots",
+    "solve_ik",
 ]
