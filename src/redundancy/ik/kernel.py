@@ -85,10 +85,10 @@ def _errors(
 
 
 @njit(cache=True)
-def descend(
+def descend(  # type: ignore[no-untyped-def]
     x_virtual: np.ndarray,
-    K,  # type: ignore[no-untyped-def]  # noqa: ANN001
-    B,  # noqa: ANN001
+    K,
+    B,
     free: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,

@@ -28,7 +28,7 @@ from ..core.service_forms import selection_from
 from ..core.types import RedundantAxesMask, RightLeft
 from ..kinematics import Kinematics, OriginalFrame
 from ..model import RobotDescription, load_robot
-from ..model.ports import PortLayout, poses_from_port, port_catalog, validate
+from ..model.ports import PortLayout, port_catalog, poses_from_port, validate
 from .kernel import descend
 
 __all__ = ["IKResult", "IKSolver", "ik_solver", "solve_ik"]
@@ -136,7 +136,7 @@ class IKSolver:
     def solve(
         self,
         xyzR: Any,
-        type: Any = RightLeft.DUAL,  # noqa: A002  (the call shape of the issue)
+        type: Any = RightLeft.DUAL,
         q_start: Any = None,
         mask: RedundantAxesMask | Mapping[str, bool] | None = None,
         seed: int = 0,
@@ -208,7 +208,7 @@ class IKSolver:
         attempt = 0
         success = False
         start_virtual = x_virtual.copy()
-        for attempt in range(max_restarts + 1):  # noqa: B007
+        for attempt in range(max_restarts + 1):
             if attempt > 0:
                 x_virtual = start_virtual.copy()
                 x_virtual[self._active] = self._random_start(rng, x_active, free, lower, upper)
@@ -313,7 +313,7 @@ def ik_solver(robot: RobotDescription | str | None = None) -> IKSolver:
 def solve_ik(
     robot: RobotDescription | str | None,
     xyzR: Any,
-    type: Any = RightLeft.DUAL,  # noqa: A002  (the call shape of the issue)
+    type: Any = RightLeft.DUAL,
     q_start: Any = None,
     mask: RedundantAxesMask | Mapping[str, bool] | None = None,
     seed: int = 0,

@@ -36,9 +36,7 @@ def random_configuration(robot: RobotDescription, rng: np.random.Generator) -> n
     return port
 
 
-def random_targets(
-    robot: RobotDescription, n: int, seed: int = 0
-) -> tuple[np.ndarray, np.ndarray]:
+def random_targets(robot: RobotDescription, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """``n`` random reachable targets: (configurations (n × slots, port units), their
     control-point poses (n × 24, ``xyzR_in`` layout: mm, row-major rotations, frame O = the
     odometry frame with the vehicle at its origin))."""
