@@ -23,6 +23,7 @@ KERNEL_FILES = (
     "core/lead.py",
     "solver/compiled.py",
     "solver/differential.py",
+    "solver/limit_avoidance.py",
     "ik/kernel.py",
     "model/ports/fast_check.py",
 )

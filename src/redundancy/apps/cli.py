@@ -31,6 +31,7 @@ COMMANDS: tuple[str, ...] = (
     "redundancy.apps.run",
     "redundancy.apps.component",
     "redundancy.apps.view",
+    "redundancy.apps.reach",
 )
 """The command modules, in the order ``--help`` lists them. Add new commands here."""
 

@@ -293,10 +293,12 @@ def run_scenario(options: RunOptions, echo: Echo = _echo) -> RunResult:
     """
     import redundancy.components  # noqa: F401  (registers the component types; sets MUJOCO_GL)
     from redundancy.components.scenario import ScenarioError, load_scenario, scenario_path
+    from redundancy.components.scenario_reach import check_reach
     from redundancy.rtc import SystemFileError, read_system_file
 
     try:
         scenario = load_scenario(options.scenario)
+        check_reach(scenario)  # every phase's targets within reach (solve_ik), else exit 2
         path = scenario_path(options.scenario)
         description = _with_overrides(read_system_file(options.system_file), options, path)
         if options.distributed:

@@ -26,8 +26,10 @@ in order (``select_mode``, then ``select_redundancy``, ``set_control_point_offse
 ``ReturnID`` (a rejected call is logged as an error and kept in :attr:`Planner.rejected`; so is
 a call that no provider served — over DDS, a core process that is restarting: id −1), then
 writes the phase's final targets once. The timeline is compiled when the component initializes
-(:func:`~redundancy.components.scenario_plan.compile_plan`), so a bad scenario file stops the
-system before anything runs.
+(:func:`~redundancy.components.scenario_plan.compile_plan`) and every phase's targets are
+checked with :func:`~redundancy.ik.solve_ik`
+(:func:`~redundancy.components.scenario_reach.check_reach`), so a bad scenario file — or one
+with a target out of reach — stops the system before anything runs.
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ from ..rtc.ports import OutPort
 from .input_guard import guard_in_ports
 from .scenario import Scenario, load_scenario
 from .scenario_plan import TARGET_PORTS, Plan, PlannedPhase, ServiceCall, compile_plan
+from .scenario_reach import check_reach
 
 __all__ = ["PHASE_LAYOUT", "PhaseRecord", "Planner", "RedundancyConfig", "RejectedCall"]
 
@@ -154,8 +157,10 @@ class Planner(Component):
         self.load(load_scenario(self.scenario))
 
     def load(self, scenario: Scenario) -> None:
-        """Play ``scenario`` (already checked) from the next activation."""
-        self.plan = compile_plan(scenario)
+        """Play ``scenario`` (already checked) from the next activation. Its targets are checked
+        for reach first (:func:`~redundancy.components.scenario_reach.check_reach`): a phase out
+        of reach is a :class:`~redundancy.components.scenario.ScenarioError`."""
+        self.plan = check_reach(scenario, compile_plan(scenario))
         self._loaded_for = self.scenario
         self._restart()
 

@@ -134,6 +134,10 @@ class Plan:
     scenario: Scenario
     phases: tuple[PlannedPhase, ...]
     expected_control_points: tuple[Matrix, ...] = field(repr=False, compare=False, default=())
+    original_frames: tuple[Matrix, ...] = field(repr=False, compare=False, default=())
+    """Per phase, the frame O the phase's targets are in (4×4, m, in the odometry frame)."""
+    offsets: tuple[dict[str, Matrix], ...] = field(repr=False, compare=False, default=())
+    """Per phase, the control-point offsets by arm (4×4, m, in the hand frame)."""
 
     @property
     def total_duration_s(self) -> float:
@@ -237,6 +241,8 @@ def compile_plan(scenario: Scenario, robot: RobotDescription | None = None) -> P
     default_limits = RedundancySolutionCore(robot=robot).default_limits()
     phases: list[PlannedPhase] = []
     expected: list[Matrix] = []
+    frames: list[Matrix] = []
+    offsets: list[dict[str, Matrix]] = []
     for spec in scenario.phases:
         calls = [ServiceCall("select_mode", (spec.mode, spec.type, spec.hold_other_arm))]
         if spec.mode == Mode.CP:
@@ -274,7 +280,9 @@ def compile_plan(scenario: Scenario, robot: RobotDescription | None = None) -> P
             )
         )
         expected.append(np.stack([belief.cp[a] for a in belief.arms]))
-    return Plan(scenario, tuple(phases), tuple(expected))
+        frames.append(belief.o_in_odom.copy())
+        offsets.append({a: T.copy() for a, T in belief.offset.items()})
+    return Plan(scenario, tuple(phases), tuple(expected), tuple(frames), tuple(offsets))
 
 
 def _limits(defaults: RedundantLimit, given: Mapping[str, LimitValue]) -> RedundantLimit:

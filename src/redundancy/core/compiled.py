@@ -19,6 +19,7 @@ from .. import _jit  # noqa: F401  (the cache folder: import before any kernel i
 from ..kinematics.kernels import assemble, forward, gather_placements
 from ..solver.compiled import solve_step_compiled
 from ..solver.differential import drive_columns, drive_step
+from ..solver.limit_avoidance import preferred_step
 from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE
 
 __all__ = [
@@ -156,6 +157,8 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         thr,
         lmax,
         margin,
+        limit_margin,
+        limit_gain,
     ) = par[1]
     max_iter = par[2]
     differential = par[4] != 0  # a differential base: no sideways steps (solver.differential)
@@ -309,6 +312,8 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         free_s[cy] = 0
         lower_s[cx] = lower_s[cy] = -np.inf
         upper_s[cx] = upper_s[cy] = np.inf
+    preferred = np.zeros(n)  # joint-limit avoidance in the null space (solver.limit_avoidance)
+    preferred_step(x, free_s, lower_s, upper_s, max_step, limit_margin, limit_gain, preferred)
     condition, _, _ = solve_step_compiled(
         x,
         free_s,
@@ -334,6 +339,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         lmax,
         max_iter,
         dx,
+        preferred,
     )
     if differential:
         drive_step(x, dx, cx, cy, ct, lower, upper, True)
@@ -589,7 +595,7 @@ def _unpack(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
         (_f1(F, L, r), _f1(I, L, r + 1), _f1(I, L, r + 2), _f1(F, L, r + 3), _f1(F, L, r + 4),
          _f1(F, L, r + 5), _f1(F, L, r + 6), _f1(F, L, r + 7)),
         (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[8], sc[9], sc[10], sc[11],
-         sc[12]),
+         sc[12], sc[13], sc[14]),
         _f1(I, L, r + 9)[0],
         (_f1(F, L, r + 10), _f1(F, L, r + 11), _f1(F, L, r + 12), _f1(F, L, r + 13),
          _f1(F, L, r + 14)),

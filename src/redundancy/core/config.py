@@ -36,6 +36,13 @@ class CoreConfig:
       samples — and the cycle is solved from the latest command; otherwise from ``q_cur_in``.
       ``follow_window_s = 0`` always solves from ``q_cur_in``. ``lead_match_tolerance`` (port
       units): ``q_cur_in`` within it of the latest command is that command.
+    * ``limit_margin``, ``limit_gain``: joint-limit avoidance in the null space of the tasks
+      (``docs/algorithms.md`` §7.6): a coordinate closer to a position limit than
+      ``limit_margin`` × its range gets a preferred step away from it, up to ``limit_gain`` ×
+      its velocity limit at the limit; 0 switches it off (the plain minimum norm).
+    * ``stall_cycles``, ``stall_margin``, ``stall_gain``: the way out of a stall (§7.6): when a
+      moving control point has not come closer to its target for ``stall_cycles`` cycles, the
+      zone widens to ``stall_margin`` and the gain rises to ``stall_gain`` until it does again.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
@@ -55,3 +62,8 @@ class CoreConfig:
     follow_angle_tolerance: float = math.radians(0.2)
     lead_match_tolerance: float = 1e-6
     swivel_fade: tuple[float, float, float, float] = (0.02, 0.1, 0.004, 0.02)
+    limit_margin: float = 0.1
+    limit_gain: float = 0.3
+    stall_cycles: int = 50
+    stall_margin: float = 0.5
+    stall_gain: float = 1.0

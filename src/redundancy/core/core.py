@@ -31,6 +31,7 @@ from ..model.ports import (
 )
 from ..solver import StepProblem, SwivelLimit, solve_step
 from ..solver.differential import drive_columns, drive_step
+from ..solver.limit_avoidance import preferred_step_reference
 from . import service_forms
 from .compiled import packed_cycle, packed_values
 from .config import CoreConfig
@@ -506,7 +507,7 @@ class RedundancySolutionCore:
                 self.period, cfg.position_tolerance, cfg.angle_tolerance,
                 cfg.redundant_angle_tolerance, cfg.max_linear_speed, cfg.max_angular_speed,
                 a_off, a_on, b_off, b_on, cfg.damping.threshold, cfg.damping.max_damping,
-                SWIVEL_MARGIN,
+                SWIVEL_MARGIN, cfg.limit_margin, cfg.limit_gain,
             ]),
             iscalars=np.array([cfg.max_iterations, int(self._differential)], dtype=np.int64),
             slot_lower=self._slot_lower,
@@ -852,6 +853,9 @@ class RedundancySolutionCore:
             weights=self._weights,
             planar=(vx, vy, float(self._velocity[vx] * dt)) if vx >= 0 else None,
             swivel_limits=swivel_limits,
+            preferred=preferred_step_reference(
+                x, free, lower, upper, self._velocity * dt, cfg.limit_margin, cfg.limit_gain
+            ),
         )
         result = solve_step(problem, cfg.damping, cfg.max_iterations)
         dx = result.dx

@@ -151,8 +151,10 @@ def solve_step_compiled(
     max_damping: float,
     max_iterations: int,
     dx: np.ndarray,
+    preferred: np.ndarray,
 ) -> tuple[float, int, float]:
     """One step (see :func:`redundancy.solver.solve_step`); writes Δx into ``dx``.
+    ``preferred`` is the preferred step p of :mod:`.limit_avoidance` (zeros: none).
     Returns (condition, iterations, velocity scale)."""
     n = x.shape[0]
     free = free_in.copy()
@@ -177,12 +179,15 @@ def solve_step_compiled(
         k = cols.shape[0]
         rows1 = m1 + extra
         scale = np.empty(k)
+        start = fixed.copy()  # locked steps, and the preferred step of the free coordinates
         for c in range(k):
             scale[c] = 1.0 / np.sqrt(weights[cols[c]])
+            if free_in[cols[c]]:
+                start[cols[c]] += preferred[cols[c]]
         J1 = np.empty((rows1, k))
-        e1 = e1full[:rows1] - J1full[:rows1] @ fixed
+        e1 = e1full[:rows1] - J1full[:rows1] @ start
         J2 = np.empty((m2, k))
-        e2 = te[:m2] - tJ[:m2] @ fixed
+        e2 = te[:m2] - tJ[:m2] @ start
         for c in range(k):
             col = cols[c]
             for r in range(rows1):
@@ -194,9 +199,9 @@ def solve_step_compiled(
         else:
             y = np.zeros(0)
             condition = 0.0
-        dx[:] = fixed
+        dx[:] = start
         for c in range(k):
-            dx[cols[c]] = y[c] * scale[c]
+            dx[cols[c]] += y[c] * scale[c]
         crossed = False
         for i in range(n_sw):
             if not sw_on[i] or constrained[i]:

@@ -69,6 +69,8 @@ class StepProblem:
     weights: np.ndarray  # (n,) > 0
     planar: tuple[int, int, float] | None = None  # (ix, iy, max planar step [m])
     swivel_limits: list[SwivelLimit] = field(default_factory=list)
+    # the preferred step p (n,) of .limit_avoidance: solved from, so it acts in the null space
+    preferred: np.ndarray | None = None
 
 
 @dataclass
@@ -127,6 +129,7 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
     extra_e: list[float] = []
     constrained: set[int] = set()
     dx = np.zeros(n)
+    preferred = np.zeros(n) if p.preferred is None else np.where(p.free, p.preferred, 0.0)
     condition = 1.0
     iterations = 0
     for iterations in range(1, max_iterations + 1):  # noqa: B007
@@ -134,14 +137,16 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         scale = 1.0 / np.sqrt(p.weights[cols])
         J1 = p.strict_J if not extra_J else np.vstack([p.strict_J, np.array(extra_J)])
         e1 = p.strict_e if not extra_e else np.concatenate([p.strict_e, extra_e])
-        e1 = e1 - J1 @ fixed
-        e2 = p.task_e - p.task_J @ fixed
+        start = fixed.copy()  # locked steps, and the preferred step of the free coordinates
+        start[cols] += preferred[cols]
+        e1 = e1 - J1 @ start
+        e2 = p.task_e - p.task_J @ start
         if cols.size:
             y, condition = _solve(J1[:, cols] * scale, e1, p.task_J[:, cols] * scale, e2, damping)
         else:
             y, condition = np.zeros(0), 0.0
-        dx = fixed.copy()
-        dx[cols] = y * scale
+        dx = start
+        dx[cols] += y * scale
         # swivel-angle limits (linearised): constrain the ones the step would cross
         crossed = False
         for i, lim in enumerate(p.swivel_limits):
