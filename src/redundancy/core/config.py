@@ -40,9 +40,6 @@ class CoreConfig:
       (``docs/algorithms.md`` §7.6): a coordinate closer to a position limit than
       ``limit_margin`` × its range gets a preferred step away from it, up to ``limit_gain`` ×
       its velocity limit at the limit; 0 switches it off (the plain minimum norm).
-    * ``stall_cycles``, ``stall_margin``, ``stall_gain``: the way out of a stall (§7.6): when a
-      moving control point has not come closer to its target for ``stall_cycles`` cycles, the
-      zone widens to ``stall_margin`` and the gain rises to ``stall_gain`` until it does again.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
@@ -64,6 +61,3 @@ class CoreConfig:
     swivel_fade: tuple[float, float, float, float] = (0.02, 0.1, 0.004, 0.02)
     limit_margin: float = 0.1
     limit_gain: float = 0.3
-    stall_cycles: int = 50
-    stall_margin: float = 0.5
-    stall_gain: float = 1.0

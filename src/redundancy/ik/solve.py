@@ -248,6 +248,9 @@ class IKSolver:
                 *(float(x_best[k]) for k in vs)
             )
         q_out = x_best / self._to_si
+        moved = np.zeros(robot.n_slots, dtype=bool)
+        moved[self._active[free != 0]] = True
+        q_out[~moved] = q_port[~moved]  # what does not move keeps q_start's values exactly
         return IKResult(
             success=success,
             q=q_out,

@@ -15,9 +15,8 @@ prioritised tasks for what p leaves of their errors, e₁ − J₁p and e₂ −
 Δx = p + J^#(e − J p) = J^# e + (I − J^# J) p per level — p acts only in the null space of the
 tasks (exactly, where nothing is damped), so a held hand and a moving hand are not disturbed.
 
-A *stall* — the tasks cannot progress because coordinates are held at their limits — makes the
-core widen the zone and raise the gain (``CoreConfig.stall_margin``, ``stall_gain``): the arms
-then move their joints back from the limits in the null space, and the tasks can move on.
+It keeps joints off their limits while the tasks leave room; it does not get a hand out of a
+stall where the task itself drives joints into their limits (docs/algorithms.md §7.6).
 """
 
 from __future__ import annotations

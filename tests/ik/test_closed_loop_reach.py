@@ -1,0 +1,38 @@
+"""The closed loop on random reachable dual-arm targets (a seeded version of the reach
+benchmark), and the joint-limit avoidance in the null space."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import redundancy as rd
+from redundancy.ik.reach import closed_loop_reach
+from redundancy.solver.limit_avoidance import preferred_step, preferred_step_reference
+
+# measured at commit time (seed 0, 30 s each; docs/benchmarks.md): the floor the suite holds
+FLOOR = {"smartpal5": 0.85, "tiago_dual": 0.8, "pr2": 0.8, "tiago_pro": 0.8}
+
+
+@pytest.mark.parametrize("name", rd.shipped_robots())
+def test_seeded_random_targets_closed_loop(name: str) -> None:
+    result = closed_loop_reach(rd.load_robot(name), 20, seed=0, duration_s=30.0)
+    assert result.rate >= FLOOR[name], (result.rate, result.final_mm[~result.reached])
+    assert np.all(result.final_mm[result.reached] <= 0.1)
+
+
+def test_the_preferred_step_is_zero_away_from_the_limits_and_inward_near_them() -> None:
+    x = np.array([0.0, 0.95, -0.95, 0.5, 1.2, 0.0])
+    free = np.array([True, True, True, True, True, False])
+    lower, upper = -np.ones(6), np.ones(6)
+    lower[3], upper[3] = -np.inf, np.inf
+    x[5] = 0.99
+    step = np.full(6, 0.01)
+    p = preferred_step_reference(x, free, lower, upper, step, 0.1, 0.3)
+    assert p[0] == 0.0 and p[3] == 0.0 and p[5] == 0.0  # far, unbounded, not free
+    assert p[1] < 0.0 < p[2] and abs(p[1] + p[2]) < 1e-15  # inward, symmetric
+    assert p[4] == pytest.approx(-0.003)  # outside the range: full gain inward
+    compiled = np.zeros(6)
+    preferred_step(x, free.astype(np.int64), lower, upper, step, 0.1, 0.3, compiled)
+    np.testing.assert_array_equal(compiled, p)
+    assert not preferred_step_reference(x, free, lower, upper, step, 0.0, 0.3).any()
