@@ -96,12 +96,10 @@ def test_a_holonomic_base_does_step_sideways() -> None:
     assert max(lateral) > 0.1
 
 
-# the largest drift of a held hand while the other moves [mm]: issue 3's 0.5 mm (SmartPal5, PR2,
-# TIAGo Pro). Measured, not yet met: TIAGo++ 0.70 mm in its second cycle (its first full-speed
-# step; the same with a holonomic base), corrected in the next; the synthetic robot 1.00 mm in
-# its second cycle (its 6-joint held arm compensating the shared 3-axis torso), then 0.68, 0.45,
-# 0.30 … mm. At rest both meet 0.1 mm / 0.01°.
-MOVING_DRIFT = {"tiago_dual": 0.75, "synthetic": 1.05}
+# the largest drift of a held hand while the other moves [mm]: issue 3's 0.5 mm on every robot.
+# (Before the reference-continuity rule of docs/algorithms.md §1.1 the first full-speed cycle of
+# TIAGo++ and the synthetic robot drifted 0.70 / 1.00 mm; now every robot stays below 0.01 mm.)
+MOVING_DRIFT = 0.5
 
 
 @pytest.mark.parametrize("name", ROBOTS)
@@ -113,7 +111,7 @@ def test_hold_of_the_other_arm(name: str) -> None:
     goal[:12] = displaced(start[:12], np.array([100.0, 50.0, 50.0]), np.zeros(3))
     for _ in range(300):
         loop.step(goal)
-        assert pose_error(loop.hand(1), start[12:])[0] <= MOVING_DRIFT.get(name, 0.5)
+        assert pose_error(loop.hand(1), start[12:])[0] <= MOVING_DRIFT
     mm, deg = pose_error(loop.hand(0), goal[:12])
     assert mm < 0.1 and deg < 0.01
     mm, deg = pose_error(loop.hand(1), start[12:])
