@@ -118,17 +118,21 @@ class Calculator:
 
 def provide_main(domain: int, namespace: str, slow_s: float, ready: Any, stop: Any) -> None:
     """Serve ``Recorder.cfg`` (a recording ``RedundancyConfig``), ``Core.toRedundancy`` (the
-    real core) and ``Calc.calc`` (``Calculator``, JSON)."""
+    real core), ``Tiago.toRedundancy`` (the real core on TIAGo++) and ``Calc.calc``
+    (``Calculator``, JSON)."""
     from redundancy.core import RedundancySolutionCore
+    from redundancy.model import load_robot
     from redundancy.rtc import ProvidedService
 
     from .toys import RecordingConfig
 
-    transport = _transport(domain, namespace, False, ["Recorder", "Core", "Calc"])
+    transport = _transport(domain, namespace, False, ["Recorder", "Core", "Tiago", "Calc"])
     try:
         transport.serve(ProvidedService("cfg", "RedundancyConfig", RecordingConfig(), "Recorder"))
         core = RedundancySolutionCore(period=0.01)
         transport.serve(ProvidedService("toRedundancy", "RedundancyConfig", core, "Core"))
+        tiago = RedundancySolutionCore(period=0.01, robot=load_robot("tiago_dual"))
+        transport.serve(ProvidedService("toRedundancy", "RedundancyConfig", tiago, "Tiago"))
         transport.serve(ProvidedService("calc", "Calculator", Calculator(slow_s), "Calc"))
         ready.set()
         _serve(transport, stop)

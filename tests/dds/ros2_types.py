@@ -51,6 +51,21 @@ class Limits(IdlStruct, typename="redundancy::msg::dds_::RedundantLimit_"):
 
 
 @dataclass
+class NamedAxis(IdlStruct, typename="redundancy::msg::dds_::NamedAxis_"):
+    name: str = ""
+    used: bool = False
+    limit: Limit = field(default_factory=Limit)
+
+
+if TYPE_CHECKING:
+    NamedAxes = list[NamedAxis]
+else:
+    from cyclonedds.idl.types import sequence
+
+    NamedAxes = sequence[NamedAxis]
+
+
+@dataclass
 class RosRequest(IdlStruct, typename="redundancy::srv::dds_::RedundancyConfig_Request_"):
     guid: uint64
     seq: int64
@@ -61,6 +76,8 @@ class RosRequest(IdlStruct, typename="redundancy::srv::dds_::RedundancyConfig_Re
     redundancy: Mask
     offset: Float64x12
     limit: Limits
+    named: bool = False
+    axes: NamedAxes = field(default_factory=list)
 
 
 # std_msgs, as rosidl generates them for rmw_cyclonedds (the foreign writers' data type)

@@ -322,6 +322,17 @@ def test_malformed_requests_get_an_error_reply_and_the_core_serves_on(
     offset = [[math.nan] * 4, [0.0] * 4, [0.0] * 4]
     reply = call(operation="setControlPointOffset", type=RightLeftIdl.LEFT, offset=offset)
     assert reply[1] == CallStatus.OK and reply[3] != 0, reply
+    # named forms: an unknown axis is the core's to refuse; a name twice, an empty name, more
+    # than MAX_NAMED_AXES entries are refused by the codec
+    from redundancy.rtc.dds.services import MAX_NAMED_AXES, NamedAxisIdl
+
+    reply = call(operation="selectRedundancy", named=True, axes=[NamedAxisIdl("bogus", True)])
+    assert reply[1] == CallStatus.OK and reply[3] != 0, reply
+    twice = [NamedAxisIdl("vehicle_x", True), NamedAxisIdl("vehicle_x", False)]
+    many = [NamedAxisIdl(f"a{k}", True) for k in range(MAX_NAMED_AXES + 1)]
+    for axes in (twice, [NamedAxisIdl("", True)], many):
+        reply = call(operation="selectRedundancy", named=True, axes=axes)
+        assert reply[:2] == ("reply", CallStatus.BAD_REQUEST), reply
     # a request of 100 kB: refused undecoded
     reply = call(operation="selectMode" + "!" * 100_000)
     assert reply[:2] == ("reply", CallStatus.BAD_REQUEST) and "bytes" in reply[2], reply
@@ -336,12 +347,12 @@ def test_malformed_requests_get_an_error_reply_and_the_core_serves_on(
     garbage = b"\x00\x01\x00\x00" + struct.pack("<Qq", foreign.GUID, k) + b"\xff" * 40
     for payload in (bytes(seven), garbage, b"\x00\x01"):
         assert writer("raw_request", service, payload, k)[0] == "refused"
-    assert core.mode == mode and core.config_calls == calls + 3  # only three operations ran
+    assert core.mode == mode and core.config_calls == calls + 4  # only four operations ran
     # the core serves on
     reply = call(operation="selectMode", mode=2, type=RightLeftIdl.LEFT, isHoldOtherArm=True)
     assert reply == ("reply", CallStatus.OK, "", 0, reply[4]), reply
     assert int(core.mode) == 2 and core.hold_other_arm
     assert node.component.state is ComponentState.ACTIVE and node.thread.is_alive()
-    assert node.transport.refused_requests == {"RedundancySolutionCore.toRedundancy": 7}
+    assert node.transport.refused_requests == {"RedundancySolutionCore.toRedundancy": 10}
     warnings = [r for r in caplog.records if "toRedundancy refuses a request" in r.getMessage()]
     assert len(warnings) == 2  # two episodes: before and after the three served calls

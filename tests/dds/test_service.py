@@ -12,7 +12,14 @@ import numpy as np
 import pytest
 
 from redundancy.core import RedundancySolutionCore
-from redundancy.core.types import LimitValue, RedundantAxesMask, RedundantLimit, ReturnID, RightLeft
+from redundancy.core.types import (
+    LimitValue,
+    RedundantAxesMask,
+    RedundantLimit,
+    ReturnCode,
+    ReturnID,
+    RightLeft,
+)
 from redundancy.rtc import RequiredService, ServiceUnavailable, UnknownOperationError
 from redundancy.rtc.dds import DdsTransport, MarshalError, RemoteServiceError, ServiceTimeout
 
@@ -69,6 +76,69 @@ def test_the_real_core_over_dds(transport: DdsTransport, provider: None) -> None
         assert remote == expected, operation
         assert isinstance(remote, ReturnID)
     assert core.select_mode(5, RightLeft.RIGHT, False).id == 1  # ReturnCode.BAD_MODE
+
+
+NAMED_MASK = {"torso_lift": True, "base_x": False, "right_elbow": True}
+NAMED_LIMIT = {"torso_lift": (-1e-9, 350.0 + math.pi), "left_elbow": (-45.5, 45.25)}
+
+
+def test_the_named_forms_round_trip_exactly(transport: DdsTransport, provider: None) -> None:
+    """``{axis: bool}`` and ``{axis: (lower, upper)}`` (any robot's service forms) arrive as
+    they were sent, in order and exactly; an empty form is still a named one."""
+    recorder = _consumer(transport, "Recorder", "cfg", "RedundancyConfig").proxy
+    assert recorder.select_redundancy(NAMED_MASK) == ReturnID(0, repr((NAMED_MASK,)))
+    assert recorder.select_redundancy({}) == ReturnID(0, repr(({},)))
+    assert recorder.set_redundant_axes_limit(NAMED_LIMIT) == ReturnID(0, repr((NAMED_LIMIT,)))
+    sent = {"torso_lift": LimitValue(upper=2.5, lower=1.5)}
+    assert recorder.set_redundant_axes_limit(sent) == ReturnID(
+        0, repr(({"torso_lift": (1.5, 2.5)},))
+    )
+
+
+def test_the_named_forms_reach_a_core_on_another_robot(
+    transport: DdsTransport, provider: None
+) -> None:
+    """TIAGo++'s core over DDS answers named calls as the same core does in-process —
+    accepted ones, an unknown axis and a reversed range refused with the same ReturnID."""
+    from redundancy.model import load_robot
+
+    tiago = _consumer(transport, "Tiago", "toRedundancy", "RedundancyConfig").proxy
+    local = RedundancySolutionCore(period=0.01, robot=load_robot("tiago_dual"))
+    checks: list[tuple[str, Any]] = [
+        ("select_redundancy", NAMED_MASK),
+        ("select_redundancy", {"lumbar_ry": True}),  # SmartPal5's axis: BAD_ARGUMENT
+        ("set_redundant_axes_limit", NAMED_LIMIT),
+        ("set_redundant_axes_limit", {"torso_lift": (300.0, 10.0)}),  # lower > upper
+        ("set_redundant_axes_limit", {"base_theta": (-90.0, 90.0)}),
+    ]
+    codes = []
+    for operation, form in checks:
+        remote = getattr(tiago, operation)(form)
+        expected = getattr(local, operation)(form)
+        assert remote == expected, (operation, form)
+        codes.append(remote.id)
+    assert codes == [
+        ReturnCode.OK,
+        ReturnCode.BAD_ARGUMENT,
+        ReturnCode.OK,
+        ReturnCode.LOWER_ABOVE_UPPER,
+        ReturnCode.OK,
+    ]
+
+
+def test_bad_named_forms_fail_before_sending(transport: DdsTransport, provider: None) -> None:
+    recorder = _consumer(transport, "Recorder", "cfg", "RedundancyConfig").proxy
+    bad: list[tuple[str, Any, str]] = [
+        ("select_redundancy", {"torso_lift": 1}, "boolean"),
+        ("select_redundancy", {7: True}, "axis name"),
+        ("select_redundancy", {f"a{k}": True for k in range(65)}, "at most 64"),
+        ("set_redundant_axes_limit", {"torso_lift": (0.0, "1")}, "number"),
+        ("set_redundant_axes_limit", {"torso_lift": (0.0, 1.0, 2.0)}, "lower, upper"),
+        ("set_redundant_axes_limit", {"x" * 129: (0.0, 1.0)}, "axis name"),
+    ]
+    for operation, form, match in bad:
+        with pytest.raises(MarshalError, match=match):
+            getattr(recorder, operation)(form)
 
 
 def test_bad_arguments_fail_before_sending(transport: DdsTransport, provider: None) -> None:

@@ -196,7 +196,9 @@ def test_keyword_arguments_and_replies() -> None:
         ("selectMode", (0.5, 0, False), "integer"),
         ("selectMode", (0, 0, 1), "boolean"),
         ("selectMode", (0, 0), "misses"),
-        ("selectRedundancy", ({"rightElbow": True},), "RedundantAxesMask"),
+        ("selectRedundancy", (["rightElbow"],), "RedundantAxesMask"),
+        ("selectRedundancy", ({"rightElbow": "yes"},), "boolean"),
+        ("setRedundantAxesLimit", ({"torso_lift": 5.0},), "lower, upper"),
         ("setControlPointOffset", (0, np.eye(4)), "3×4"),
         ("setRedundantAxesLimit", ("wide",), "RedundantLimit"),
         ("resetOriginalFrame", (1,), "takes 0"),
@@ -226,7 +228,7 @@ def test_the_request_is_positionally_a_ros2_service_request() -> None:
     docs/dds.md (rmw_cyclonedds' header ``uint64 guid, int64 seq`` first, an IDL enum as a
     ``uint32``, the ``HgMatrix`` as ``float64[12]``, snake_case names), so a ROS 2 client built
     from that ``.srv`` file would interoperate."""
-    from .ros2_types import Limit, Limits, Mask, RosRequest
+    from .ros2_types import Limit, Limits, Mask, NamedAxis, RosRequest
 
     codec = RedundancyConfigCodec()
     ours = codec.encode_request(2**63 + 5, 9, "setControlPointOffset", (1, OFFSET), {})
@@ -248,3 +250,38 @@ def test_the_request_is_positionally_a_ros2_service_request() -> None:
         1, 2, "setRedundantAxesLimit", 0, 0, False, Mask(), [0.0] * 12, Limits(*values)
     )
     assert limits.serialize() == ros.serialize()
+    named = codec.encode_request(
+        3, 4, "setRedundantAxesLimit", ({"torso_lift": (0.0, 350.0), "base_x": (-1e3, 1e3)},), {}
+    )
+    ros = RosRequest(
+        3,
+        4,
+        "setRedundantAxesLimit",
+        0,
+        0,
+        False,
+        Mask(),
+        [0.0] * 12,
+        Limits(),
+        True,
+        [
+            NamedAxis("torso_lift", False, Limit(350.0, 0.0)),
+            NamedAxis("base_x", False, Limit(1e3, -1e3)),
+        ],
+    )
+    assert named.serialize() == ros.serialize()
+    mask = codec.encode_request(5, 6, "selectRedundancy", ({"torso_lift": True},), {})
+    ros = RosRequest(
+        5,
+        6,
+        "selectRedundancy",
+        0,
+        0,
+        False,
+        Mask(),
+        [0.0] * 12,
+        Limits(),
+        True,
+        [NamedAxis("torso_lift", True)],
+    )
+    assert mask.serialize() == ros.serialize()

@@ -16,7 +16,12 @@ arguments.
   ``redundancy`` (``Redundancy::RedundantAxesMask``), ``offset`` (``HgMatrix``,
   ``double[3][4]``), ``limit`` (``Redundancy::RedundantLimit``). The operation's own arguments
   are set; the others keep neutral values (0, ``RIGHT``, false, all-false mask, zeros) that the
-  provider ignores.
+  provider ignores. Last come ``named`` (boolean) and ``axes`` (a sequence of
+  ``Redundancy::NamedAxis {string name; boolean used; LimitValue limit;}``, at most
+  :data:`MAX_NAMED_AXES`): the **named forms** every robot's service takes —
+  ``selectRedundancy({axis: bool})`` and ``setRedundantAxesLimit({axis: (lower, upper)})`` in
+  port units — travel with ``named`` true and one entry per axis (``used`` for the mask, ``limit``
+  for the ranges), the IDL structure of SmartPal5 then left neutral.
 * ``redundancy::srv::dds_::RedundancyConfig_Response_``: ``guid``, ``seq``, ``status`` (int32,
   :class:`CallStatus`), ``error`` (string, why when status ≠ 0) and ``result``
   (``Redundancy::ReturnID``).
@@ -61,6 +66,7 @@ else:
     HgMatrix = array[array[float64, 4], 3]
 
 __all__ = [
+    "MAX_NAMED_AXES",
     "REDUNDANCY_CONFIG",
     "Call",
     "CallStatus",
@@ -141,6 +147,29 @@ class RedundantLimitIdl(IdlStruct, typename="Redundancy::RedundantLimit"):
     vehicleTheta: LimitValueIdl = field(default_factory=LimitValueIdl)
 
 
+@dataclass
+class NamedAxisIdl(IdlStruct, typename="Redundancy::NamedAxis"):
+    """One axis of a named form: its name (``robot.redundant_names``), whether it is used
+    (``selectRedundancy``) and its range in port units (``setRedundantAxesLimit``)."""
+
+    name: str = ""
+    used: bool = False
+    limit: LimitValueIdl = field(default_factory=LimitValueIdl)
+
+
+if TYPE_CHECKING:
+    NamedAxes = list[NamedAxisIdl]
+else:
+    from cyclonedds.idl.types import sequence
+
+    NamedAxes = sequence[NamedAxisIdl]
+
+MAX_NAMED_AXES = 64
+"""Most entries of a named form a request may carry (a robot has a handful of redundant axes)."""
+MAX_AXIS_NAME = 128
+"""Longest axis name a request may carry [characters]."""
+
+
 def _zero_matrix() -> list[list[float]]:
     return [[0.0] * 4 for _ in range(3)]
 
@@ -160,6 +189,8 @@ class RedundancyConfigRequest(
     redundancy: RedundantAxesMaskIdl = field(default_factory=RedundantAxesMaskIdl)
     offset: HgMatrix = field(default_factory=_zero_matrix)
     limit: RedundantLimitIdl = field(default_factory=RedundantLimitIdl)
+    named: bool = False
+    axes: "NamedAxes" = field(default_factory=list)
 
 
 @dataclass
@@ -316,7 +347,8 @@ def _right_left(value: Any, operation: str) -> RightLeftIdl:
 def _mask(value: Any) -> RedundantAxesMaskIdl:
     if not isinstance(value, RedundantAxesMask):
         raise MarshalError(
-            f"selectRedundancy.redundancy must be a RedundantAxesMask, got {type(value).__name__}"
+            "selectRedundancy.redundancy must be a RedundantAxesMask or {axis: bool}, got "
+            f"{type(value).__name__}"
         )
     return RedundantAxesMaskIdl(
         **{
@@ -357,7 +389,8 @@ def _number(value: Any, what: str) -> float:
 def _limits(value: Any) -> RedundantLimitIdl:
     if not isinstance(value, RedundantLimit):
         raise MarshalError(
-            f"setRedundantAxesLimit.limit must be a RedundantLimit, got {type(value).__name__}"
+            "setRedundantAxesLimit.limit must be a RedundantLimit or {axis: (lower, upper)}, "
+            f"got {type(value).__name__}"
         )
     values: dict[str, LimitValueIdl] = {}
     for f in fields(value):
@@ -378,6 +411,63 @@ def _unlimit(value: RedundantLimitIdl) -> RedundantLimit:
             for name, (idl, _) in IDL_FIELDS.items()
         }
     )
+
+
+def _axis_name(name: Any, operation: str) -> str:
+    if not isinstance(name, str) or not name or len(name) > MAX_AXIS_NAME:
+        raise MarshalError(
+            f"{operation}: an axis name must be a non-empty string of at most {MAX_AXIS_NAME} "
+            f"characters, got {name!r}"
+        )
+    return name
+
+
+def _few(form: Mapping[Any, Any], operation: str) -> None:
+    if len(form) > MAX_NAMED_AXES:
+        raise MarshalError(f"{operation}: at most {MAX_NAMED_AXES} axes, got {len(form)}")
+
+
+def _named_mask(form: Mapping[Any, Any]) -> list[NamedAxisIdl]:
+    """``{axis: bool}`` → the request's ``axes``."""
+    _few(form, "selectRedundancy")
+    return [
+        NamedAxisIdl(
+            _axis_name(name, "selectRedundancy"),
+            _boolean(used, f"selectRedundancy[{name!r}]"),
+        )
+        for name, used in form.items()
+    ]
+
+
+def _named_limits(form: Mapping[Any, Any]) -> list[NamedAxisIdl]:
+    """``{axis: (lower, upper)}`` (or a :class:`LimitValue`) → the request's ``axes``."""
+    _few(form, "setRedundantAxesLimit")
+    axes = []
+    for name, value in form.items():
+        what = f"setRedundantAxesLimit[{name!r}]"
+        if isinstance(value, LimitValue):
+            lower, upper = value.lower, value.upper
+        elif isinstance(value, Sequence) and not isinstance(value, str) and len(value) == 2:
+            lower, upper = value
+        else:
+            raise MarshalError(f"{what} must be (lower, upper) or a LimitValue, got {value!r}")
+        limit = LimitValueIdl(_number(upper, f"{what}.upper"), _number(lower, f"{what}.lower"))
+        axes.append(NamedAxisIdl(_axis_name(name, "setRedundantAxesLimit"), False, limit))
+    return axes
+
+
+def _received_axes(axes: Sequence[Any]) -> list[Any]:
+    """The ``axes`` of a received named request (a foreign writer may send anything)."""
+    if len(axes) > MAX_NAMED_AXES:
+        raise ValueError(f"{len(axes)} named axes: at most {MAX_NAMED_AXES}")
+    names = [str(a.name) for a in axes]
+    for name in names:
+        if not name or len(name) > MAX_AXIS_NAME:
+            shown = name if len(name) <= 80 else f"{name[:80]}… ({len(name)} characters)"
+            raise ValueError(f"bad axis name {shown!r}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"an axis named twice in {names}")
+    return list(axes)
 
 
 def _received_right_left(value: Any) -> RightLeft:
@@ -425,11 +515,19 @@ class RedundancyConfigCodec:
         if "isHoldOtherArm" in bound:
             request.isHoldOtherArm = _boolean(bound["isHoldOtherArm"], "selectMode.isHoldOtherArm")
         if "redundancy" in bound:
-            request.redundancy = _mask(bound["redundancy"])
+            if isinstance(bound["redundancy"], Mapping):
+                request.named = True
+                request.axes = _named_mask(bound["redundancy"])
+            else:
+                request.redundancy = _mask(bound["redundancy"])
         if "offset" in bound:
             request.offset = _hg_matrix(bound["offset"])
         if "limit" in bound:
-            request.limit = _limits(bound["limit"])
+            if isinstance(bound["limit"], Mapping):
+                request.named = True
+                request.axes = _named_limits(bound["limit"])
+            else:
+                request.limit = _limits(bound["limit"])
         return request
 
     def decode_request(self, message: Any) -> Call:
@@ -445,10 +543,15 @@ class RedundancyConfigCodec:
             "mode": int(message.mode),
             "type": _received_right_left(message.type),
             "isHoldOtherArm": bool(message.isHoldOtherArm),
-            "redundancy": _unmask(message.redundancy),
             "offset": [[float(x) for x in row] for row in message.offset],
-            "limit": _unlimit(message.limit),
         }
+        if bool(message.named):
+            axes = _received_axes(message.axes)
+            values["redundancy"] = {a.name: bool(a.used) for a in axes}
+            values["limit"] = {a.name: (float(a.limit.lower), float(a.limit.upper)) for a in axes}
+        else:
+            values["redundancy"] = _unmask(message.redundancy)
+            values["limit"] = _unlimit(message.limit)
         return Call(name, tuple(values[p] for p in params))
 
     def encode_reply(
