@@ -39,7 +39,6 @@ def _fd(kin: Kinematics, robot: RobotDescription, x: np.ndarray):  # type: ignor
             cp_fd[a, 3:, k] = pin.log3(Tp[a][:3, :3] @ Tm[a][:3, :3].T) / (2 * H)
         psi_fd[:, k] = np.angle(np.exp(1j * (psip - psim))) / (2 * H)
         r_fd[:, k] = (rp - rm) / (2 * H)
-        r_fd[6:, k] = psi_fd[:, k]
     return cp_fd, psi_fd, r_fd
 
 

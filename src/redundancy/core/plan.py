@@ -61,7 +61,11 @@ def make_plan(
 ) -> CyclePlan:
     """Plan of the motion function selected by ``mode``/``type_``/``hold`` (spec Part B).
 
-    ``redundant_tolerance`` = (angle [rad], translation [m]) of the redundant-axis tasks."""
+    ``redundant_tolerance`` = (angle [rad], translation [m]) of the redundant-axis tasks.
+
+    A differential base drives x and y together (its forward distance moves both unless the
+    heading is a multiple of 90°), so in mode 0 it drives only when both are selected: with one
+    of them left out, both stay exactly where they are (turning stays with θ's selection)."""
     arms = tuple(robot.arms)
     n = robot.n_active
     controlled = [0, 1] if type_ == RightLeft.DUAL else [int(type_)]
@@ -94,8 +98,10 @@ def make_plan(
                 free[list(robot.active_arm(arms[a]))] = True
                 arm_role[a] = ARM_HELD
             moving += others
+        drive = robot.base_names[:2]  # a differential base drives x and y together
+        drive_free = robot.base_kind != "differential" or all(selection[n] for n in drive)
         for name in robot.redundant_coordinates:
-            if selection[name]:
+            if selection[name] and (drive_free or name not in drive):
                 c = column(name)
                 free[c] = True
                 si = robot.redundant[robot.redundant_index(name)].to_si
