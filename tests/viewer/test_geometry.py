@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -45,7 +47,7 @@ def test_every_primitive_visual_of_the_urdf_is_read() -> None:
     assert (wheel.kind, wheel.size) == ("cylinder", (0.06, 0.04))
 
 
-def test_a_mesh_visual_is_skipped(tmp_path: object) -> None:
+def test_a_missing_mesh_is_skipped(tmp_path: object) -> None:
     from pathlib import Path
 
     urdf = Path(str(tmp_path)) / "r.urdf"
@@ -111,3 +113,70 @@ def test_real_model_values_move_wheels_and_grippers() -> None:
     for link in ("odv_j1_link", "r_gripper_thumb_link", "l_gripper_thumb_link"):
         assert not np.allclose(before[link][:3, :3], after[link][:3, :3])
     assert after["r_arm_j6_link"] == pytest.approx(before["r_arm_j6_link"])  # arms: virtual
+
+
+@pytest.mark.parametrize("name", ["tiago_dual", "pr2", "tiago_pro"])
+def test_the_meshes_of_a_shipped_robot_are_read(name: str) -> None:
+    """Every mesh visual of the URDF resolves (``package://``) and loads with triangles of a
+    plausible size (metres)."""
+    from redundancy.model import load_robot
+    from redundancy.model.meshes import load_mesh
+
+    robot = load_robot(name)
+    visuals = read_visuals(robot.urdf_path)
+    meshes = [v for v in visuals if v.kind == "mesh"]
+    text = re.sub(r"<!--.*?-->", "", Path(robot.urdf_path).read_text(), flags=re.S)
+    assert len(meshes) >= 15 and len(meshes) == text.count("<mesh") - _in_collisions(text)
+    for v in meshes:
+        assert v.mesh is not None
+        mesh = load_mesh(v.mesh, (v.size[0], v.size[1], v.size[2]))
+        assert len(mesh.faces) > 0 and mesh.faces.max() < len(mesh.vertices)
+        assert 0.005 < float(np.ptp(mesh.vertices, axis=0).max()) < 1.5, v.mesh
+
+
+def test_collada_and_bad_mesh_files(tmp_path: Path) -> None:
+    """A COLLADA mesh of TIAGo++ (its collision geometry) reads through pycollada; a missing or
+    broken file is a MeshError naming it."""
+    from redundancy.model import load_robot
+    from redundancy.model.meshes import MeshError, load_mesh, mesh_path
+
+    robot = load_robot("tiago_dual")
+    (dae,) = set(
+        re.findall(r'filename="([^"]*arm_4_collision\.dae)"', Path(robot.urdf_path).read_text())
+    )
+    mesh = load_mesh(mesh_path(dae, robot.urdf_path))
+    assert len(mesh.faces) > 10 and 0.05 < float(np.ptp(mesh.vertices, axis=0).max()) < 0.5
+    with pytest.raises(MeshError, match=r"nothing\.stl"):
+        mesh_path("nothing.stl", robot.urdf_path)
+    with pytest.raises(MeshError, match="not installed"):
+        mesh_path("package://no-such-package/x.stl", robot.urdf_path)
+    broken = tmp_path / "broken.stl"
+    broken.write_bytes(b"solid x\nfacet nonsense\n")
+    with pytest.raises(MeshError, match=r"broken\.stl"):
+        load_mesh(mesh_path(str(broken), robot.urdf_path))
+
+
+def _in_collisions(text: str) -> int:
+    return sum(
+        block.count("<mesh") for block in re.findall(r"<collision.*?</collision>", text, re.S)
+    )
+
+
+@pytest.mark.parametrize("name", ["tiago_dual", "pr2"])
+def test_an_added_base_places_the_whole_model(name: str) -> None:
+    """On a robot whose base axes the robot file adds, the viewer's links follow x, y, θ: the
+    hands of the full URDF are the core's control points wherever the base is."""
+    from redundancy.model import load_robot
+
+    robot = load_robot(name)
+    poser = RobotPoser(robot)
+    kin = Kinematics(robot)
+    q = robot.home_port()
+    q[robot.index("base_x")], q[robot.index("base_y")] = 250.0, -100.0  # mm
+    q[robot.index("base_theta")] = 30.0  # deg
+    kin.update(q * robot.to_si)
+    hands = tuple(arm.hand for arm in robot.arms.values())
+    for a, pose in enumerate(poser.frame_poses(hands, q)):
+        assert pose == pytest.approx(kin.control_point[a], abs=1e-9)
+    with pytest.raises(ValueError, match="no frame"):
+        poser.frame_poses(("nowhere",), q)

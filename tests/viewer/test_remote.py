@@ -188,14 +188,14 @@ def test_the_panels_service_calls_change_the_remote_core(
     panel._select_redundancy()
     assert readout_of(panel.reply).startswith("select_redundancy: 0 OK")
     core = session.snapshot().core
-    assert core is not None and core.redundancy.vehicle_x is False
+    assert core is not None and core.redundancy["vehicle_x"] is False
     # the remote core checks the limits
     assign(panel.lower["right_elbow"], 10.0)
     assign(panel.upper["right_elbow"], 0.0)
     panel._set_limits()
     assert readout_of(panel.reply).startswith("set_redundant_axes_limit: 5 REJECTED")
     core = session.snapshot().core
-    assert core is not None and core.limits.right_elbow.upper == pytest.approx(180.0)
+    assert core is not None and core.limits["right_elbow"].upper == pytest.approx(180.0)
     # O := the vehicle frame now (the robot at rest), as state_out shows
     vehicle = [ROBOT.index(n) for n in ("vehicle_x", "vehicle_y", "vehicle_theta")]
     before = session.snapshot()

@@ -158,7 +158,7 @@ def test_service_calls_reach_the_core(system: SampleSystemSession) -> None:
     assert system.core.redundancy == mask
     assert system.call("reset_original_frame").id == 0
     snap = system.snapshot()
-    assert snap.core is not None and snap.core.redundancy == mask
+    assert snap.core is not None and snap.core.redundancy == mask.by_axis()
 
 
 def test_teleoperation_holds_the_scenario_and_hands_back(system: SampleSystemSession) -> None:

@@ -85,6 +85,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="bundled scenario (default, short) or a scenario file (default: default)",
     )
     parser.add_argument(
+        "--robot", default=None, metavar="NAME|FILE",
+        help="a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file "
+        "(default: smartpal5)",
+    )  # fmt: skip
+    parser.add_argument(
         "--port", type=_port, default=8080, metavar="N",
         help="TCP port of the page (default: 8080; the next free one if taken; 0: any free)",
     )  # fmt: skip
@@ -138,18 +143,21 @@ def make_session(args: argparse.Namespace) -> ViewerSession:
         ReplaySession,
         SampleSystemSession,
     )
+    from redundancy.model import load_robot
 
     distributed = getattr(args, "distributed", False)
     namespace = getattr(args, "namespace", None)
+    robot_arg = getattr(args, "robot", None)
+    robot = load_robot(robot_arg) if robot_arg is not None else None
     if namespace is not None and not distributed:
         raise RemoteError("--namespace needs --distributed")
     if distributed:
         return RemoteSystemSession(namespace, scenario=args.scenario)
     playing = not args.paused
     if args.replay is not None:
-        return ReplaySession(args.replay, playing=playing)
+        return ReplaySession(args.replay, robot=robot, playing=playing)
     if args.core_only:
-        return CoreOnlySession(period_s=args.period or 0.01, playing=playing)
+        return CoreOnlySession(period_s=args.period or 0.01, playing=playing, robot=robot)
     return SampleSystemSession(args.scenario, period_s=args.period, playing=playing)
 
 
@@ -157,11 +165,12 @@ def run(args: argparse.Namespace) -> int:
     """``redundancy view``: see :data:`DESCRIPTION`. Exit status 0, or 2 for bad inputs."""
     from redundancy.apps.viewer import RemoteError, ReplayError, Viewer, is_loopback
     from redundancy.components.scenario import ScenarioError
+    from redundancy.model import RobotFileError
     from redundancy.rtc import SystemFileError
 
     try:
         session = make_session(args)
-    except (ScenarioError, SystemFileError, ReplayError, RemoteError) as error:
+    except (ScenarioError, SystemFileError, ReplayError, RemoteError, RobotFileError) as error:
         print(f"redundancy view: {error}", file=sys.stderr)
         return 2
     try:

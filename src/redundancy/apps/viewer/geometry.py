@@ -1,16 +1,19 @@
 """The robot's visual geometry from its URDF, and the poses of its links from joint values.
 
 * :func:`read_visuals` parses every ``<visual>`` of the URDF: its link, its origin (``xyz``,
-  ``rpy``), its primitive (box, cylinder, sphere; meshes are reported as skipped) and its colour
-  (a named ``<material>`` of the robot or an inline ``<color>``).
-* :class:`RobotPoser` builds the *full* URDF with Pinocchio (``buildModelFromUrdf``: vehicle,
-  waist, arms, neck, ODV wheels, grippers) and computes the world pose of every link that carries
-  a visual with ``framesForwardKinematics``. Joint values come from the virtual model (``q`` in
-  port units, the layout of ``q_cur_in``: vehicle, waist, arms, neck) and, when available, from
-  the real model (the simulator's ``q_cur_out`` in rad: also the wheels and the grippers).
+  ``rpy``), its primitive (box, cylinder, sphere) or mesh (the file, resolved by
+  :func:`redundancy.model.meshes.mesh_path`, and its ``scale``) and its colour (a named
+  ``<material>`` of the robot or an inline ``<color>``).
+* :class:`RobotPoser` builds the *full* URDF with Pinocchio (``buildModelFromUrdf``: every
+  joint, SmartPal5's ODV wheels and grippers included) and computes the world pose of every link
+  that carries a visual with ``framesForwardKinematics``. Joint values come from the virtual
+  model (``q`` in port units, the layout of ``q_cur_in``) and, when available, from the real
+  model (the simulator's ``q_cur_out`` in rad: also wheels and grippers); joints in neither
+  stay at the robot's ``home``. A base the robot file *adds* (x, y, θ between the odometry frame
+  and the URDF root: TIAGo++, PR2, TIAGo Pro) places the whole model.
 
-World frame: the frame of the URDF's root (``odom`` for SmartPal5), i.e. the odometry frame in
-which the vehicle coordinates of ``q_cur_in`` are measured. Units: m, rad.
+World frame: the odometry frame in which the base coordinates of ``q_cur_in`` are measured (the
+URDF's root ``odom`` for SmartPal5; the root at x = y = θ = 0 for an added base). Units: m, rad.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from redundancy.model import RobotDescription
+from redundancy.model.meshes import MeshError, mesh_path
 
 __all__ = [
     "RobotPoser",
@@ -47,17 +51,20 @@ DEFAULT_RGBA = (0.7, 0.7, 0.7, 1.0)
 
 @dataclass(frozen=True)
 class Visual:
-    """One URDF visual: a primitive attached to ``link`` at ``origin`` (4×4, in the link frame).
+    """One URDF visual: a primitive or a mesh attached to ``link`` at ``origin`` (4×4, in the link
+    frame).
 
-    ``size``: box (x, y, z) [m]; cylinder (radius, length) [m], axis along z; sphere (radius,).
+    ``size``: box (x, y, z) [m]; cylinder (radius, length) [m], axis along z; sphere (radius,);
+    mesh: the scale (x, y, z) of the file's vertices. ``mesh``: the mesh file (meshes only).
     ``rgba``: colour, components in [0, 1]."""
 
     link: str
     index: int
-    kind: Literal["box", "cylinder", "sphere"]
+    kind: Literal["box", "cylinder", "sphere", "mesh"]
     size: tuple[float, ...]
     origin: FloatArray
     rgba: tuple[float, float, float, float]
+    mesh: Path | None = None
 
     @property
     def rgb255(self) -> tuple[int, int, int]:
@@ -152,9 +159,9 @@ def _rgba(element: ET.Element | None) -> tuple[float, float, float, float] | Non
 
 
 def read_visuals(urdf: str | Path) -> list[Visual]:
-    """Every box, cylinder and sphere ``<visual>`` of the URDF at ``urdf``, in file order.
+    """Every box, cylinder, sphere and mesh ``<visual>`` of the URDF at ``urdf``, in file order.
 
-    Mesh visuals (and any other geometry) are skipped with a logged warning."""
+    A mesh whose file is missing (and any other geometry) is skipped with a logged warning."""
     root = ET.parse(urdf).getroot()
     materials: dict[str, tuple[float, float, float, float]] = {}
     for named in root.findall("material"):
@@ -189,6 +196,14 @@ def read_visuals(urdf: str | Path) -> list[Visual]:
             elif shape.tag == "sphere":
                 size = (float(shape.get("radius", "0.05")),)
                 visuals.append(Visual(name, index, "sphere", size, origin, rgba))
+            elif shape.tag == "mesh" and shape.get("filename"):
+                try:
+                    path = mesh_path(shape.attrib["filename"], urdf)
+                except MeshError as error:
+                    logger.warning("viewer: link %s: %s (not drawn)", name, error)
+                    continue
+                scale = _floats(shape.get("scale"), 3, (1.0, 1.0, 1.0))
+                visuals.append(Visual(name, index, "mesh", scale, origin, rgba, path))
             else:
                 logger.warning("viewer: link %s: <%s> visual not drawn", name, shape.tag)
     return visuals
@@ -204,7 +219,7 @@ class RobotPoser:
         self.visuals = visuals if visuals is not None else read_visuals(robot.urdf_path)
         self.model = pin.buildModelFromUrdf(str(robot.urdf_path))
         self.data = self.model.createData()
-        self._q: FloatArray = np.array(pin.neutral(self.model), dtype=np.float64)
+        self._q: FloatArray = np.array(robot.home_configuration(self.model), dtype=np.float64)
         self._joint_q: dict[str, tuple[int, int]] = {}
         for jid in range(1, self.model.njoints):
             joint = self.model.joints[jid]
@@ -229,6 +244,10 @@ class RobotPoser:
             if joint in self._joint_q
         ]
         self._to_si = robot.to_si
+        self._added_base = (
+            tuple(robot.index(n) for n in robot.base_names) if robot.added_base else None
+        )
+        self._base = np.eye(4)
 
     def _set(self, joint: str, value: float) -> None:
         idx, nq = self._joint_q[joint]
@@ -252,12 +271,34 @@ class RobotPoser:
             for slot, joint, coef in self._virtual:
                 if math.isfinite(virtual[slot]):
                     self._set(joint, coef * float(virtual[slot]))
+            if self._added_base is not None:
+                x, y, theta = (float(virtual[k]) for k in self._added_base)
+                if math.isfinite(x + y + theta):
+                    self._base = planar_transform(x, y, theta)
         return self._q.copy()
 
     def link_poses(
         self, q_virtual: npt.ArrayLike | None, q_real: npt.ArrayLike | None = None
     ) -> FloatArray:
         """4×4 world poses of :attr:`links`, shape ``(len(links), 4, 4)``."""
+        return self._poses(self._frame_ids, q_virtual, q_real)
+
+    def frame_poses(
+        self,
+        frames: tuple[str, ...],
+        q_virtual: npt.ArrayLike | None,
+        q_real: npt.ArrayLike | None = None,
+    ) -> FloatArray:
+        """4×4 world poses of any URDF links or frames, shape ``(len(frames), 4, 4)``."""
+        for frame in frames:
+            if not self.model.existFrame(frame):
+                raise ValueError(f"{frame!r} is no frame of the URDF")
+        return self._poses([int(self.model.getFrameId(f)) for f in frames], q_virtual, q_real)
+
+    def _poses(
+        self, ids: list[int], q_virtual: npt.ArrayLike | None, q_real: npt.ArrayLike | None
+    ) -> FloatArray:
         q = self.configuration(q_virtual, q_real)
         pin.framesForwardKinematics(self.model, self.data, q)
-        return np.stack([self.data.oMf[f].homogeneous for f in self._frame_ids])
+        base = self._base
+        return np.stack([base @ self.data.oMf[f].homogeneous for f in ids])

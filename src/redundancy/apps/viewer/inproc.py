@@ -128,8 +128,8 @@ def _core_state(core: RedundancySolutionCore) -> CoreState:
         int(core.mode),
         int(core.type),
         core.hold_other_arm,
-        core.redundancy,
-        core.limits,
+        core.selection,
+        core.limits_by_axis,
         (o.x, o.y, o.theta),
     )
 
@@ -512,18 +512,23 @@ class CoreOnlySession(ViewerSession):
     Args:
         period_s: control period [s].
         playing: start playing (else paused).
-        implementation: the core's ("compiled" or "reference")."""
+        implementation: the core's ("compiled" or "reference").
+        robot: the robot (default: the default robot, SmartPal5)."""
 
     kind = "core-only"
 
     def __init__(
-        self, period_s: float = 0.01, playing: bool = True, implementation: str = "compiled"
+        self,
+        period_s: float = 0.01,
+        playing: bool = True,
+        implementation: str = "compiled",
+        robot: RobotDescription | None = None,
     ) -> None:
         from redundancy.model import load_robot
 
-        self.robot = load_robot()
+        self.robot = robot if robot is not None else load_robot()
         self.period_s = float(period_s)
-        self.title = "SmartPal5 · core only (closed loop, built-in motion)"
+        self.title = f"{self.robot.name} · core only (closed loop, built-in motion)"
         self._implementation = implementation
         self._playing_at_start = playing
         ports = port_catalog(self.robot).ports(CORE)

@@ -30,8 +30,7 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable
-from dataclasses import fields
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -39,15 +38,7 @@ import numpy.typing as npt
 import viser
 import viser.uplot
 
-from redundancy.core.types import (
-    IDL_FIELDS,
-    LimitValue,
-    Mode,
-    RedundantAxesMask,
-    RedundantLimit,
-    ReturnID,
-    RightLeft,
-)
+from redundancy.core.types import LimitValue, Mode, ReturnID, RightLeft
 from redundancy.model.description import SlotKind
 from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
 
@@ -107,7 +98,7 @@ class OperatorPanel:
         self._seen_override = False
         self._lock = threading.Lock()
         self._core_state: CoreState | None = None
-        self._model_limits: RedundantLimit | None = None
+        self._model_limits: dict[str, LimitValue] | None = None
         self._last_plot = -math.inf
         gui = server.gui
         enabled = session.can_command
@@ -191,11 +182,8 @@ class OperatorPanel:
     def _build_select_redundancy(self, gui: viser.GuiApi, enabled: bool) -> None:
         with gui.add_folder("selectRedundancy"):
             self.mask: dict[str, viser.GuiCheckboxHandle] = {}
-            for field in fields(RedundantAxesMask):
-                axis = IDL_FIELDS[field.name][1]
-                self.mask[field.name] = gui.add_checkbox(
-                    axis_label(axis), True, disabled=not enabled
-                )
+            for axis in self.session.robot.redundant_names:
+                self.mask[axis] = gui.add_checkbox(axis_label(axis), True, disabled=not enabled)
             self.select_redundancy = gui.add_button("Select redundancy", disabled=not enabled)
             self.select_redundancy.on_click(lambda _: self._select_redundancy())
 
@@ -203,14 +191,13 @@ class OperatorPanel:
         with gui.add_folder("setRedundantAxesLimit", expand_by_default=False):
             self.lower: dict[str, viser.GuiNumberHandle[float]] = {}
             self.upper: dict[str, viser.GuiNumberHandle[float]] = {}
-            for field in fields(RedundantLimit):
-                axis = IDL_FIELDS[field.name][1]
+            for axis in self.session.robot.redundant_names:
                 unit = self.layout_redun.unit(axis).value
                 label = axis_label(axis)
-                self.lower[field.name] = gui.add_number(
+                self.lower[axis] = gui.add_number(
                     f"{label} lower [{unit}]", 0.0, step=0.1, disabled=not enabled
                 )
-                self.upper[field.name] = gui.add_number(
+                self.upper[axis] = gui.add_number(
                     f"{label} upper [{unit}]", 0.0, step=0.1, disabled=not enabled
                 )
             self.set_limits = gui.add_button("Set limits", disabled=not enabled)
@@ -295,16 +282,10 @@ class OperatorPanel:
         self._call("select_mode", mode, kind, bool(self.hold.value))
 
     def _select_redundancy(self) -> None:
-        mask = RedundantAxesMask(**{k: bool(h.value) for k, h in self.mask.items()})
-        self._call("select_redundancy", mask)
+        self._call("select_redundancy", {k: bool(h.value) for k, h in self.mask.items()})
 
     def _set_limits(self) -> None:
-        limit = RedundantLimit(
-            **{
-                k: LimitValue(upper=float(self.upper[k].value), lower=float(self.lower[k].value))
-                for k in self.lower
-            }
-        )
+        limit = {k: (float(self.lower[k].value), float(self.upper[k].value)) for k in self.lower}
         self._call("set_redundant_axes_limit", limit)
 
     def _set_offset(self) -> None:
@@ -346,10 +327,10 @@ class OperatorPanel:
             _assign(self.override, True)  # moving a slider takes over the redundant axes
         self.session.set_redundant_targets(np.array([float(s.value) for s in self.sliders]))
 
-    def _fill_limits(self, limits: RedundantLimit | None) -> None:
+    def _fill_limits(self, limits: Mapping[str, LimitValue] | None) -> None:
         if limits is None:
             return
-        for k, value in vars(limits).items():
+        for k, value in limits.items():
             _assign(self.lower[k], round(float(value.lower), 3))
             _assign(self.upper[k], round(float(value.upper), 3))
 
@@ -426,7 +407,7 @@ class OperatorPanel:
             _assign(self.hold, state.hold_other_arm)
         if previous is None or previous.redundancy != state.redundancy:
             for k, handle in self.mask.items():
-                _assign(handle, bool(getattr(state.redundancy, k)))
+                _assign(handle, bool(state.redundancy.get(k, False)))
         if previous is not None and previous.limits != state.limits:
             self._fill_limits(state.limits)
 

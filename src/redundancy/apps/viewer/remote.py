@@ -63,7 +63,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from redundancy.core.types import RedundantAxesMask, RedundantLimit, ReturnCode, ReturnID
+from redundancy.core import service_forms
+from redundancy.core.types import LimitValue, ReturnCode, ReturnID
 from redundancy.model.ports import PortLayout, port_catalog
 from redundancy.rtc import (
     ConnectorPolicy,
@@ -272,10 +273,10 @@ class RemoteSystemSession(ViewerSession):
         self._joint_map = JointMap(self.robot, OmniDrive.from_robot(self.robot))
         self._to_si = np.asarray(self.robot.to_si, dtype=np.float64)
         defaults = RedundancySolutionCore(period=self.period_s, robot=self.robot)
-        self._default_mask = defaults.redundancy
-        self._default_limits = defaults.default_limits()
-        self._mask: RedundantAxesMask = self._default_mask
-        self._limits: RedundantLimit = self._default_limits
+        self._default_mask = defaults.selection
+        self._default_limits = defaults.default_limits_by_axis()
+        self._mask: dict[str, bool] = self._default_mask
+        self._limits: dict[str, LimitValue] = self._default_limits
         overrides: dict[str, Any] = {}
         if namespace is not None:
             overrides["namespace"] = namespace
@@ -427,13 +428,18 @@ class RemoteSystemSession(ViewerSession):
         self._phase_index = max(self._phase_index, index)
 
     def _follow_call(self, operation: str, args: tuple[Any, ...]) -> None:
-        """Keep the mask and limits of an accepted call (they are on no topic)."""
-        if operation == "select_redundancy" and args and isinstance(args[0], RedundantAxesMask):
-            self._mask = args[0]
-        elif (
-            operation == "set_redundant_axes_limit" and args and isinstance(args[0], RedundantLimit)
-        ):
-            self._limits = args[0]
+        """Keep the mask and limits of an accepted call (they are on no topic), in either form
+        (the IDL structures of SmartPal5 or the named forms of any robot)."""
+        if not args:
+            return
+        if operation == "select_redundancy":
+            selection = service_forms.selection_from(self.robot, args[0])
+            if not isinstance(selection, str):
+                self._mask = selection
+        elif operation == "set_redundant_axes_limit":
+            limits = service_forms.limits_from(self.robot, self._limits, args[0])
+            if not isinstance(limits, str):
+                self._limits = limits
 
     def _liveness(self) -> None:
         """Components in ERROR (``_state`` code 3) and processes that left (no writer)."""

@@ -223,7 +223,7 @@ class ReplaySession(ViewerSession):
         except ValueError:
             self.period_s = 0.01
         scenario = Path(rec.metadata.get("scenario", "")).stem or "run"
-        self.title = f"SmartPal5 replay · {scenario} · {rec.path}"
+        self.title = f"{self.robot.name} replay · {scenario} · {rec.path}"
         self.speed = speed
         self._lock = threading.Lock()
         self._position = rec.start_s

@@ -6,8 +6,8 @@ Scene tree (viser node names; world = the odometry frame, z up, metres):
 * ``/floor`` — a grid on the floor;
 * ``/robot/<link>`` — one node per URDF link that has a visual, posed every frame from the
   forward kinematics of the full URDF (:class:`~.geometry.RobotPoser`);
-  ``/robot/<link>/visual<i>`` — its boxes, cylinders and spheres, at their URDF origins, in
-  their URDF colours;
+  ``/robot/<link>/visual<i>`` — its boxes, cylinders, spheres and meshes, at their URDF
+  origins, in their URDF colours;
 * ``/O`` — the original frame O (axes, label "O"). Everything the ports give in O hangs below
   it, in O coordinates: ``/O/target/<arm>`` — the control-point target (``xyzR_in``, orange
   origin), ``/O/current/<arm>`` — the current control point (``xyzR_out``, blue origin);
@@ -18,6 +18,7 @@ Scene tree (viser node names; world = the odometry frame, z up, metres):
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
@@ -26,6 +27,7 @@ import viser
 
 from redundancy.kinematics import Kinematics
 from redundancy.model import RobotDescription
+from redundancy.model.meshes import MeshError, load_mesh
 from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
 
 from .geometry import RobotPoser, matrix_to_wxyz, planar_transform
@@ -34,6 +36,7 @@ from .session import Snapshot
 __all__ = ["ARM_COLORS", "RobotScene"]
 
 FloatArray = npt.NDArray[np.float64]
+logger = logging.getLogger("redundancy.viewer")
 
 ARM_COLORS: dict[str, tuple[int, int, int]] = {"right": (220, 60, 60), "left": (40, 150, 60)}
 """Colour of each arm's triangle and labels."""
@@ -75,10 +78,20 @@ class RobotScene:
                     name, radius=v.size[0], height=v.size[1], color=v.rgb255, opacity=opacity,
                     wxyz=wxyz, position=position,
                 )  # fmt: skip
-            else:
+            elif v.kind == "sphere":
                 scene.add_icosphere(
                     name, radius=v.size[0], color=v.rgb255, opacity=opacity, subdivisions=2,
                     wxyz=wxyz, position=position,
+                )  # fmt: skip
+            elif v.mesh is not None:
+                try:
+                    mesh = load_mesh(v.mesh, (v.size[0], v.size[1], v.size[2]))
+                except MeshError as error:
+                    logger.warning("viewer: link %s: %s (not drawn)", v.link, error)
+                    continue
+                scene.add_mesh_simple(
+                    name, vertices=mesh.vertices, faces=mesh.faces, color=v.rgb255,
+                    opacity=opacity, wxyz=wxyz, position=position,
                 )  # fmt: skip
         self.frame_O = scene.add_frame("/O", axes_length=0.5, axes_radius=0.01)
         scene.add_label("/O/label", "O", position=(0.0, 0.0, 0.04))

@@ -36,7 +36,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
-from redundancy.core.types import RedundantAxesMask, RedundantLimit, ReturnID
+from redundancy.core.types import LimitValue, ReturnID
 from redundancy.model import RobotDescription
 from redundancy.model.ports import PortLayout
 
@@ -86,8 +86,10 @@ class CoreState:
     mode: int
     type: int
     hold_other_arm: bool
-    redundancy: RedundantAxesMask
-    limits: RedundantLimit
+    redundancy: dict[str, bool]
+    """Which redundant axes mode 0 may use, by axis name (``robot.redundant_names``)."""
+    limits: dict[str, LimitValue]
+    """The redundant axes' ranges by axis name, port units."""
     original_frame: tuple[float, float, float]
     """O in the odometry frame: x, y [m], θ [rad]."""
 

@@ -1,0 +1,75 @@
+"""The viewer on robots other than SmartPal5, in a real browser (Debian's chromium through
+Playwright): TIAGo++ with its URDF meshes (STL, placed on the base the robot file adds), the core
+alone in closed loop (``redundancy view --robot tiago_dual --core-only``). The panel's redundant
+axes are TIAGo++'s, the robot's meshes cover the page, and the control points follow the motion."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from redundancy.apps.viewer import CoreOnlySession, Viewer
+from redundancy.model import load_robot
+
+from .browser import (
+    PAGE_JS,
+    WIDTH,
+    image,
+    open_browser,
+    open_page,
+    readout,
+    requires_chromium,
+    wait_until,
+)
+
+ARTIFACT = Path(__file__).resolve().parents[2] / "runs" / "test-artifacts" / "viewer-tiago_dual.png"
+
+pytestmark = requires_chromium
+
+
+@pytest.fixture(scope="module")
+def viewer() -> Iterator[Viewer]:
+    session = CoreOnlySession(robot=load_robot("tiago_dual"), playing=True)
+    v = Viewer(session, port=0).start()
+    yield v
+    v.close()
+
+
+@pytest.fixture(scope="module")
+def page(viewer: Viewer) -> Iterator[Any]:
+    for browser in open_browser():
+        page = open_page(browser, viewer.url)
+        wait_until(lambda: len(viewer.server.get_clients()) == 1, what="the page to connect")
+        yield page
+        page.close()
+
+
+def test_tiago_dual_is_drawn_with_its_meshes_and_its_axes(viewer: Viewer, page: Any) -> None:
+    assert "TIAGo" in viewer.session.title
+    found = page.evaluate(PAGE_JS)
+    for label in ("Torso lift", "Base x", "Base θ", "Right elbow", "Left elbow"):
+        assert found["labels"].count(label) == 1, (label, found["labels"])
+    for smartpal in ("Waist ry", "Vehicle x"):
+        assert smartpal not in found["labels"]
+    wait_until(lambda: readout(page, "Converged") in ("yes", "no"), what="status_out")
+    scene = viewer.scene
+    meshes = [v for v in scene.poser.visuals if v.kind == "mesh"]
+    assert len(meshes) >= 15
+    assert {"arm_right_4_link", "arm_left_4_link", "torso_lift_link", "base_link"} <= set(
+        scene.links
+    )
+    with_robot = image(page.screenshot())
+    ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(ARTIFACT))
+    scene.root.visible = False
+    time.sleep(0.8)
+    without_robot = image(page.screenshot())
+    scene.root.visible = True
+    changed = np.any(np.abs(with_robot - without_robot) > 30.0, axis=-1)
+    changed[:, int(WIDTH * 0.68) :] = False  # ignore the panel
+    assert changed.sum() > 5_000, "the robot's meshes cover too few pixels of the page"
