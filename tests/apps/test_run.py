@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import argparse
 import io
+import itertools
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -354,3 +356,27 @@ def test_the_default_scenario_passes_under_injected_jitter(spec: str) -> None:
     events = jitter["events"]["RedundancySolutionCore"]
     steps = result.summary["steps"]
     assert events["late"] > 0.05 * steps and events["skip"] > 0 and events["double"] > 0
+
+
+def test_the_plots_get_one_range_per_limit_change(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The redundant-axis ranges handed to the plots change only when a service call changes
+    them (a new entry every cycle made the plots of a 1 ms run take minutes)."""
+    import redundancy.apps.report.plots as plots
+
+    seen: list[Any] = []
+    real = plots.write_plots
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        seen.append(args[7])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(plots, "write_plots", spy)
+    options = run.RunOptions("short", out=tmp_path, video=False, progress=False, log=False)
+    result = run.run_scenario(options, lambda line: None)
+    assert result.status == 0 and len(seen) == 1
+    changes = seen[0]
+    assert 1 <= len(changes) <= len(result.phases) + 1, len(changes)
+    assert all(a.time_s < b.time_s for a, b in itertools.pairwise(changes))
+    assert (tmp_path / "plots" / "redundant_axes.png").is_file()

@@ -611,7 +611,7 @@ class _Session(_Report):
         assert plan is not None, "the planner compiles its scenario in on_initialize"
         timeline = Timeline(self.core.state_layout, plan.phases)
         vehicle: list[tuple[float, float, float]] = []
-        limit_changes: list[LimitChange] = [LimitChange(0.0, self.core.core.limits)]
+        limit_changes: list[LimitChange] = [LimitChange(0.0, self.core.core.limits_by_axis)]
         log = self._open_log(out)
         if log is not None:
             context.add_step_listener(log)
@@ -710,8 +710,8 @@ class _Session(_Report):
                         payload = {"index": index, **dataclasses.asdict(info)}
                         log.event(planner.name, "phase", payload, now)
             vehicle.append(simulator.vehicle_pose)
-            if core.limits is not limit_changes[-1].limits:
-                limit_changes.append(LimitChange(now, core.limits))
+            if core.limits_by_axis != limit_changes[-1].limits:
+                limit_changes.append(LimitChange(now, core.limits_by_axis))
             if planner.finished or any(c.state.name == "ERROR" for c in components):
                 context.stop()
 

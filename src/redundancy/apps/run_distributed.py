@@ -482,12 +482,13 @@ class DistributedSession(_Report):
         """The ranges of the scenario's ``setRedundantAxesLimit`` calls, in force from the
         first cycle of their phase (a scratch core validates them as the real one did)."""
         scratch = RedundancySolutionCore(robot=self.robot)
-        changes = [LimitChange(timeline.time[0] if timeline.rows else 0.0, scratch.limits)]
+        start = timeline.time[0] if timeline.rows else 0.0
+        changes = [LimitChange(start, scratch.limits_by_axis)]
         for info, planned in zip(timeline.phases, self.plan.phases, strict=False):
             for call in planned.calls:
                 getattr(scratch, call.operation)(*call.args)
-            if scratch.limits is not changes[-1].limits:
-                changes.append(LimitChange(info.start_s, scratch.limits))
+            if scratch.limits_by_axis != changes[-1].limits:
+                changes.append(LimitChange(info.start_s, scratch.limits_by_axis))
         return changes
 
     def _vehicle(
