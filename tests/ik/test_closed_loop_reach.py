@@ -36,3 +36,36 @@ def test_the_preferred_step_is_zero_away_from_the_limits_and_inward_near_them() 
     preferred_step(x, free.astype(np.int64), lower, upper, step, 0.1, 0.3, compiled)
     np.testing.assert_array_equal(compiled, p)
     assert not preferred_step_reference(x, free, lower, upper, step, 0.0, 0.3).any()
+
+
+@pytest.mark.parametrize("name", ["smartpal5", "tiago_dual"])
+def test_limit_avoidance_on_both_implementations_agree_and_keep_the_guarantees(name: str) -> None:
+    from redundancy.ik import random_targets
+
+    from ..core.loop import ClosedLoop
+
+    robot = rd.load_robot(name)
+    config = rd.CoreConfig(limit_margin=0.1, limit_gain=0.3)
+    ref = rd.RedundancySolutionCore(robot=robot, config=config, implementation="reference")
+    fast = rd.RedundancySolutionCore(robot=robot, config=config)
+    loop = ClosedLoop(ref, robot.home_port())  # checks limits and velocities every cycle
+    _, poses = random_targets(robot, 1, seed=2)
+    moved = False
+    for _ in range(150):
+        q = loop.q.copy()
+        b = fast.execute(q, poses[0])
+        a = loop.step(poses[0])
+        np.testing.assert_allclose(b.q_ref_out, a.q_ref_out, atol=1e-7, rtol=0)
+        moved |= bool(np.any(a.q_ref_out != q))
+    assert moved
+    # at rest near a limit the null-space motion leaves the hands where they are
+    out = ref.current_values(loop.q)
+    assert out is not None
+    hold = rd.RedundancySolutionCore(robot=robot, config=config)
+    start = loop.q.copy()
+    for _ in range(50):
+        step = hold.execute(start, out[0])
+        start = np.asarray(step.q_ref_out)
+    after = hold.current_values(start)
+    assert after is not None
+    assert np.abs(after[0] - out[0])[[0, 1, 2, 12, 13, 14]].max() <= 0.1  # mm

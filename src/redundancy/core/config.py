@@ -39,7 +39,8 @@ class CoreConfig:
     * ``limit_margin``, ``limit_gain``: joint-limit avoidance in the null space of the tasks
       (``docs/algorithms.md`` §7.6): a coordinate closer to a position limit than
       ``limit_margin`` × its range gets a preferred step away from it, up to ``limit_gain`` ×
-      its velocity limit at the limit; 0 switches it off (the plain minimum norm).
+      its velocity limit at the limit; ``limit_margin = 0`` (the default) switches it off (the
+      plain minimum norm); 0.1 is a tested setting.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
@@ -59,5 +60,5 @@ class CoreConfig:
     follow_angle_tolerance: float = math.radians(0.2)
     lead_match_tolerance: float = 1e-6
     swivel_fade: tuple[float, float, float, float] = (0.02, 0.1, 0.004, 0.02)
-    limit_margin: float = 0.1
+    limit_margin: float = 0.0  # off by default (docs/algorithms.md §7.6)
     limit_gain: float = 0.3
