@@ -77,8 +77,7 @@ def _transport(domain: int, timed: bool, local: str) -> Any:
 
 # ------------------------------------------------------------------------ child processes
 def _echo(domain: int, timed: bool, ready: Any, stop: Any) -> None:
-    from redundancy.model.ports import TimedDoubleSeq
-    from redundancy.rtc import InPort, OutPort, connect
+    from redundancy.rtc import InPort, OutPort, TimedDoubleSeq, connect
 
     dds = _transport(domain, timed, "Echo")
     try:
@@ -144,8 +143,7 @@ class _Child:
 
 # ------------------------------------------------------------------------ measurements
 def _port_hop(domain: int, timed: bool, n: int, warmup: int) -> list[int]:
-    from redundancy.model.ports import TimedDoubleSeq
-    from redundancy.rtc import InPort, OutPort, connect
+    from redundancy.rtc import InPort, OutPort, TimedDoubleSeq, connect
 
     with _Child(_echo, domain, timed), _transport(domain, timed, "Ping") as dds:
         out: OutPort[Any] = OutPort("ping_out", TimedDoubleSeq, "Ping")

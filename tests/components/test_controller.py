@@ -13,8 +13,15 @@ from redundancy.components.controller import SmartPalController
 from redundancy.components.controller_model import ControllerCore, FiniteDifference, JointMap
 from redundancy.kinematics.omni_drive import OmniDrive
 from redundancy.model import RobotDescription, SlotKind, load_robot
-from redundancy.model.ports import TimedDoubleSeq, port_catalog
-from redundancy.rtc import ComponentState, InPort, OutPort, ParameterError, default_registry
+from redundancy.model.ports import port_catalog
+from redundancy.rtc import (
+    ComponentState,
+    InPort,
+    OutPort,
+    ParameterError,
+    TimedDoubleSeq,
+    default_registry,
+)
 
 ROBOT: RobotDescription = load_robot()
 LAYOUTS = port_catalog(ROBOT).ports("SmartPalController")

@@ -11,8 +11,13 @@ import pytest
 
 from redundancy.components.core_component import INTERFACE, RedundancySolutionCoreComponent
 from redundancy.core import Mode, RedundancySolutionCore, RightLeft
-from redundancy.model.ports import TimedDoubleSeq
-from redundancy.rtc import ParameterError, RequiredService, connect_service, default_registry
+from redundancy.rtc import (
+    ParameterError,
+    RequiredService,
+    TimedDoubleSeq,
+    connect_service,
+    default_registry,
+)
 
 FloatArray = npt.NDArray[np.float64]
 

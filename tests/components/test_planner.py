@@ -15,7 +15,7 @@ import redundancy as rd
 from redundancy.components.planner import Planner
 from redundancy.components.scenario import ScenarioError, load_scenario, rpy_to_matrix
 from redundancy.kinematics import Kinematics
-from redundancy.model.ports import TimedDoubleSeq, final_target_to_pose, port_catalog
+from redundancy.model.ports import final_target_to_pose, port_catalog
 from redundancy.rtc import (
     Clock,
     Component,
@@ -23,6 +23,7 @@ from redundancy.rtc import (
     ComponentState,
     System,
     SystemFileError,
+    TimedDoubleSeq,
     load_system,
 )
 

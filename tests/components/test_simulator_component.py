@@ -16,8 +16,7 @@ pytest.importorskip("mujoco", reason="mujoco==4.0.1 is not installed")
 from redundancy.components.controller_model import Odometry
 from redundancy.components.simulator import SimulatorComponent
 from redundancy.kinematics.omni_drive import OmniDrive
-from redundancy.model.ports import TimedDoubleSeq
-from redundancy.rtc import ParameterError, default_registry
+from redundancy.rtc import ParameterError, TimedDoubleSeq, default_registry
 from redundancy.sim import sim_joints
 
 N_REAL = sim_joints().n_real

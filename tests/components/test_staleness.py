@@ -19,8 +19,7 @@ from redundancy.components.core_component import (
 from redundancy.components.simulator import SimulatorComponent
 from redundancy.components.staleness import DEFAULT_MAX_AGE_S, StaleWatch
 from redundancy.core import Mode, RightLeft
-from redundancy.model.ports import TimedDoubleSeq
-from redundancy.rtc import InPort, ParameterError
+from redundancy.rtc import InPort, ParameterError, TimedDoubleSeq
 
 from .test_core_component import comfortable_q, feed, values
 

@@ -17,13 +17,12 @@ from redundancy.components.trajectory_channels import LinearChannel, RotationCha
 from redundancy.components.trajectory_so3 import body_rates, exp_so3, log_so3, orthonormalize
 from redundancy.model import load_robot
 from redundancy.model.ports import (
-    TimedDoubleSeq,
     port_catalog,
     pose_to_final_target,
     transforms_to_xyzr,
     xyzr_to_transforms,
 )
-from redundancy.rtc import ComponentState, InPort, OutPort, default_registry
+from redundancy.rtc import ComponentState, InPort, OutPort, TimedDoubleSeq, default_registry
 
 ROBOT = load_robot()
 LAYOUTS = port_catalog(ROBOT).ports("TrajectoryCalculation")

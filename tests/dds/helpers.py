@@ -12,7 +12,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from redundancy.model.ports import TimedDoubleSeq
+from redundancy.rtc import TimedDoubleSeq
 
 LINGER_S = 20.0
 """A child never lives longer than this [s]."""

@@ -29,9 +29,8 @@ from redundancy.apps.component import SYSTEM_FILE
 from redundancy.components.core_component import RedundancySolutionCoreComponent
 from redundancy.model.ports import PortLayout, port_catalog
 from redundancy.rtc import Clock, Component, ComponentState, InPort, read_system_file
-from redundancy.rtc.dds import DdsOptions, DdsTransport, build_node, execution_context
+from redundancy.rtc.dds import DdsConnector, DdsOptions, DdsTransport, build_node, execution_context
 from redundancy.rtc.dds.services import CallStatus
-from redundancy.rtc.dds.transport import DdsConnector
 from redundancy.rtc.execution import RealTimeExecutionContext
 
 from . import foreign

@@ -10,7 +10,6 @@ from typing import Any
 import numpy as np
 import pytest
 
-from redundancy.model.ports import TimedDoubleSeq
 from redundancy.rtc import (
     Clock,
     Component,
@@ -18,6 +17,7 @@ from redundancy.rtc import (
     InPort,
     OutPort,
     System,
+    TimedDoubleSeq,
     WiringError,
     connect,
     parse_system,

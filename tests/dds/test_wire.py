@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from redundancy.core.types import LimitValue, RedundantAxesMask, RedundantLimit, ReturnID, RightLeft
-from redundancy.model.ports import TimedDoubleSeq
-from redundancy.rtc import UnknownOperationError
+from redundancy.rtc import TimedDoubleSeq, UnknownOperationError
 from redundancy.rtc.dds import (
     FLOAT64_MULTI_ARRAY,
     SHIPPED_CONFIG,

@@ -13,8 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 from redundancy.core.types import ReturnID, RightLeft
-from redundancy.model.ports import TimedDoubleSeq
-from redundancy.rtc import Component, Parameter, register_component
+from redundancy.rtc import Component, Parameter, TimedDoubleSeq, register_component
 
 
 class RecordingConfig:

@@ -13,7 +13,6 @@ from hypothesis import strategies as st
 from redundancy.model.ports import (
     Component,
     PortLayout,
-    TimedDoubleSeq,
     final_target_to_pose,
     from_si,
     hg_matrix_to_transform,
@@ -25,6 +24,7 @@ from redundancy.model.ports import (
     transforms_to_xyzr,
     xyzr_to_transforms,
 )
+from redundancy.rtc import TimedDoubleSeq
 
 CATALOG = port_catalog()
 LAYOUTS = [layout for _, layout in CATALOG]

@@ -17,11 +17,11 @@ from redundancy.model.ports import (
     PortLayout,
     Rejection,
     RejectionKind,
-    TimedDoubleSeq,
     port_catalog,
     validate,
     validate_hg_matrix,
 )
+from redundancy.rtc import TimedDoubleSeq
 
 CATALOG = port_catalog()
 NAMED = [(f"{component}.{layout.port}", layout) for component, layout in CATALOG]

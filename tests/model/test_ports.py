@@ -19,10 +19,10 @@ from redundancy.model.ports import (
     PortCatalog,
     PortLayout,
     PoseBlock,
-    TimedDoubleSeq,
     Unit,
     port_catalog,
 )
+from redundancy.rtc import TimedDoubleSeq
 
 CORE, CTRL, SIM = Component.CORE, Component.CONTROLLER, Component.SIMULATOR
 TRAJ, PLAN = Component.TRAJECTORY, Component.PLANNER

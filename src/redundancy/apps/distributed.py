@@ -323,7 +323,8 @@ def warm_up(component: Any) -> None:
     receives data. The component itself is not touched."""
     import numpy as np
 
-    from redundancy.model.ports import TimedDoubleSeq, port_catalog, validate
+    from redundancy.model.ports import port_catalog, validate
+    from redundancy.rtc import TimedDoubleSeq
 
     try:
         ports = port_catalog().ports(type(component).__name__)

@@ -693,8 +693,7 @@ class _Session(_Report):
         """A step listener: the core's cycle into the timeline (phase starts into the log),
         the vehicle, range changes; stop when finished or failed."""
         from redundancy.apps.report.plots import LimitChange
-        from redundancy.model.ports import TimedDoubleSeq
-        from redundancy.rtc import ConnectorPolicy, InPort, connect
+        from redundancy.rtc import ConnectorPolicy, InPort, TimedDoubleSeq, connect
 
         planner, core, components = self.planner, self.core.core, self.system.components
         simulator = self.simulator

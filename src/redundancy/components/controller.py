@@ -53,8 +53,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.rtc import TimedDoubleSeq
+
 from ..model import RobotDescription, load_robot
-from ..model.ports import PortLayout, TimedDoubleSeq, from_si, port_catalog, to_si, validate
+from ..model.ports import PortLayout, from_si, port_catalog, to_si, validate
 from ..rtc import Component, InPort, Parameter, register_component
 from .controller_model import ControllerCore
 from .input_guard import guard_in_ports

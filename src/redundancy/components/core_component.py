@@ -96,8 +96,8 @@ from redundancy.core.types import (
     ReturnID,
 )
 from redundancy.model import RobotDescription, load_robot
-from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog
-from redundancy.rtc import Component, InPort, OutPort, Parameter, register_component
+from redundancy.model.ports import PortLayout, port_catalog
+from redundancy.rtc import Component, InPort, OutPort, Parameter, TimedDoubleSeq, register_component
 
 from .input_guard import guard_in_ports
 from .staleness import StaleWatch, max_age_parameter

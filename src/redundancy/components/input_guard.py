@@ -16,7 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from ..model.ports import PortLayout, TimedDoubleSeq, validate
+from redundancy.rtc import TimedDoubleSeq
+
+from ..model.ports import PortLayout, validate
 from ..rtc import Component
 
 __all__ = ["guard_in_ports", "layout_check"]

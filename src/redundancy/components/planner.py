@@ -35,8 +35,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from redundancy.rtc import TimedDoubleSeq
+
 from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
-from ..model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
+from ..model.ports import PortLayout, port_catalog, validate
 from ..rtc import Component, Parameter, RequiredService, ServiceUnavailable, register_component
 from ..rtc.ports import OutPort
 from .input_guard import guard_in_ports

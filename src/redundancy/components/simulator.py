@@ -50,8 +50,15 @@ import numpy.typing as npt
 
 from redundancy.kinematics.omni_drive import OmniDrive
 from redundancy.model import RobotDescription, load_robot
-from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
-from redundancy.rtc import Component, InPort, Parameter, ParameterError, register_component
+from redundancy.model.ports import PortLayout, port_catalog, validate
+from redundancy.rtc import (
+    Component,
+    InPort,
+    Parameter,
+    ParameterError,
+    TimedDoubleSeq,
+    register_component,
+)
 from redundancy.sim import Simulator
 from redundancy.sim.engine import Mode
 

@@ -54,10 +54,11 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.rtc import TimedDoubleSeq
+
 from ..model import RobotDescription, SlotKind, load_robot
 from ..model.ports import (
     PortLayout,
-    TimedDoubleSeq,
     final_target_to_pose,
     from_si,
     port_catalog,

@@ -31,7 +31,7 @@ __all__ = [
     "shipped_robots",
 ]
 
-# Data ports: TimedDoubleSeq, port layouts by (component, port), unit conversion, validation.
+# Data ports: port layouts by (component, port), unit conversion, validation.
 from .ports import (
     ROTATION_TOLERANCE,
     Component,
@@ -41,7 +41,6 @@ from .ports import (
     PoseBlock,
     Rejection,
     RejectionKind,
-    TimedDoubleSeq,
     Unit,
     build_port_catalog,
     final_target_to_pose,
@@ -68,7 +67,6 @@ __all__ += [
     "PoseBlock",
     "Rejection",
     "RejectionKind",
-    "TimedDoubleSeq",
     "Unit",
     "build_port_catalog",
     "final_target_to_pose",

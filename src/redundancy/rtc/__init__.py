@@ -37,15 +37,16 @@ from redundancy.rtc.execution import (
 )
 from redundancy.rtc.jitter import CycleSchedule, JitterModel
 from redundancy.rtc.parameters import Parameter
-from redundancy.rtc.ports import NEWEST, ConnectorPolicy, InPort, OutPort
+from redundancy.rtc.ports import NEWEST, Connector, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.registry import ComponentRegistry, default_registry, register_component
 from redundancy.rtc.sample import Sample
 from redundancy.rtc.service import ProvidedService, RequiredService, ServiceChannel
 from redundancy.rtc.system import System, load_system
 from redundancy.rtc.system_file import SystemDescription, parse_system, read_system_file
+from redundancy.rtc.timed import TimedDoubleSeq
 from redundancy.rtc.transport import (
-    Connector,
     InProcessTransport,
+    NetworkTransport,
     Transport,
     connect,
     connect_service,
@@ -69,6 +70,7 @@ __all__ = [
     "JitterModel",
     "LifecycleError",
     "LiveClock",
+    "NetworkTransport",
     "OutPort",
     "Parameter",
     "ParameterError",
@@ -84,6 +86,7 @@ __all__ = [
     "System",
     "SystemDescription",
     "SystemFileError",
+    "TimedDoubleSeq",
     "Transport",
     "UnknownOperationError",
     "WiringError",

@@ -22,14 +22,11 @@ import math
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Generic, Literal, TypeVar
+from typing import Any, Generic, Literal, Protocol, TypeVar
 
 from redundancy.rtc.guard import InputGuard, Refusals
 from redundancy.rtc.naming import check_name
 from redundancy.rtc.sample import Sample
-
-if TYPE_CHECKING:
-    from redundancy.rtc.transport import Connector
 
 T = TypeVar("T")
 
@@ -65,6 +62,25 @@ class ConnectorPolicy:
 
 
 NEWEST = ConnectorPolicy()
+
+
+class Connector(Protocol[T]):
+    """A link from one out-port to one or more in-ports, opened by a transport
+    (:mod:`redundancy.rtc.transport`); the out-port's ``write`` calls :meth:`send`."""
+
+    source: OutPort[T]
+    targets: tuple[InPort[T], ...]
+    policy: ConnectorPolicy | None
+
+    def send(self, value: T, stamp: float) -> None:
+        """Deliver one written value (stamp in seconds) towards every target."""
+        ...
+
+    def close(self) -> None:
+        """Stop delivering and release transport resources."""
+        ...
+
+
 """The default policy: keep the newest sample."""
 
 

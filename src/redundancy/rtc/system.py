@@ -23,7 +23,7 @@ from redundancy.rtc.execution import (
     SteppedExecutionContext,
 )
 from redundancy.rtc.naming import split_port_path
-from redundancy.rtc.ports import ConnectorPolicy, InPort, OutPort
+from redundancy.rtc.ports import Connector, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.registry import ComponentRegistry, default_registry
 from redundancy.rtc.service import ProvidedService, RequiredService
 from redundancy.rtc.system_file import (
@@ -33,7 +33,6 @@ from redundancy.rtc.system_file import (
     read_system_file,
 )
 from redundancy.rtc.transport import (
-    Connector,
     InProcessTransport,
     Transport,
     check_link,

@@ -6,8 +6,9 @@ Components never see it: they write to out-ports, read in-ports and call service
 
 :class:`InProcessTransport` (name ``"inproc"``) is the default: delivery is a direct call, in
 the writer's thread, during the writer's ``on_execute``. Another transport (DDS, for
-processes and machines) implements the same :class:`Transport` protocol and is made known
-with :func:`register_transport`; see ``docs/rtc.md``.
+processes and machines) implements the same :class:`Transport` protocol — and, to run the
+distributed apps, :class:`NetworkTransport` — and is made known with
+:func:`register_transport`; see ``docs/rtc.md``.
 
 :func:`connect` and :func:`connect_service` check a connection (directions, value types,
 interfaces, single feed of an in-port) before asking the transport to open it.
@@ -20,26 +21,10 @@ from typing import Any, Protocol, TypeVar
 
 from redundancy.rtc.clock import Clock
 from redundancy.rtc.errors import UnknownOperationError, WiringError
-from redundancy.rtc.ports import ConnectorPolicy, InPort, OutPort
+from redundancy.rtc.ports import Connector, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.service import ProvidedService, RequiredService, ServiceChannel
 
 T = TypeVar("T")
-
-
-class Connector(Protocol[T]):
-    """A link from one out-port to one or more in-ports, opened by a transport."""
-
-    source: OutPort[T]
-    targets: tuple[InPort[T], ...]
-    policy: ConnectorPolicy | None
-
-    def send(self, value: T, stamp: float) -> None:
-        """Deliver one written value (stamp in seconds) towards every target."""
-        ...
-
-    def close(self) -> None:
-        """Stop delivering and release transport resources."""
-        ...
 
 
 class Transport(Protocol):
@@ -60,6 +45,58 @@ class Transport(Protocol):
         self, consumer: RequiredService[Any], provider: ProvidedService[Any]
     ) -> ServiceChannel:
         """Open a channel from ``consumer`` to ``provider`` (already checked)."""
+        ...
+
+
+class NetworkTransport(Transport, Protocol):
+    """A transport between processes (the DDS one is :class:`~redundancy.rtc.dds.DdsTransport`):
+    what the apps use beyond :class:`Transport` — the contract a second network transport
+    (ZeroMQ, shared memory, …) implements to run ``redundancy component``, ``redundancy run
+    --distributed`` and ``redundancy view --distributed`` unchanged.
+
+    Threads: ports are not thread-safe, so values reach in-ports only in the thread that calls
+    :meth:`poll` (or :meth:`wait` / :meth:`sleep`, which poll); :meth:`wake` may be called from
+    any thread or a signal handler. Times are seconds."""
+
+    def hosts(self, component: str) -> bool:
+        """Whether ``component`` runs in this process (its ports are read and written here)."""
+        ...
+
+    def observe(self, path: str, value_type: type[Any], policy: ConnectorPolicy) -> InPort[Any]:
+        """An in-port fed by the out-port ``'Component.port'`` of any process (monitors, the
+        viewer, the distributed run's recorder); it fills on :meth:`poll`."""
+        ...
+
+    def poll(self) -> int:
+        """Answer pending service requests of local providers, then hand every received value
+        to its in-port (arrival time on the transport's clock); how many were handled."""
+        ...
+
+    def wait(self, timeout_s: float) -> int:
+        """Wait up to ``timeout_s`` for data or requests (or :meth:`wake`), then :meth:`poll`."""
+        ...
+
+    def sleep(self, seconds: float) -> None:
+        """Sleep ``seconds`` while answering service requests as they arrive, then
+        :meth:`poll` (a real-time execution context's sleep); returns early after
+        :meth:`wake`."""
+        ...
+
+    def wake(self) -> None:
+        """End a :meth:`sleep` or :meth:`wait` early (thread- and signal-safe)."""
+        ...
+
+    def matched_writers(self, in_port: InPort[Any]) -> int:
+        """How many writers of other processes feed the local ``in_port`` now."""
+        ...
+
+    def wait_for_peers(self, timeout_s: float, stop: Callable[[], bool] | None = None) -> list[str]:
+        """Wait up to ``timeout_s`` (or until ``stop()``) until every endpoint the wiring
+        expects in another process is matched; what is still missing (empty: all)."""
+        ...
+
+    def close(self) -> None:
+        """Release everything; peers see this process leave."""
         ...
 
 

@@ -46,7 +46,6 @@ from redundancy.core.types import ReturnCode, ReturnID
 from redundancy.model import RobotDescription
 from redundancy.model.ports import (
     PortLayout,
-    TimedDoubleSeq,
     port_catalog,
     poses_from_port,
     poses_to_port,
@@ -58,6 +57,7 @@ from redundancy.rtc import (
     OutPort,
     RequiredService,
     System,
+    TimedDoubleSeq,
     connect,
     connect_service,
     disconnect,

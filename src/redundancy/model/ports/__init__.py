@@ -1,6 +1,7 @@
-"""Data ports: ``TimedDoubleSeq``, port layouts, unit conversion at the boundary, validation.
+"""Data ports: port layouts, unit conversion at the boundary, validation.
 
-* :class:`TimedDoubleSeq` — the value of every data port (time stamp [s] + doubles).
+* :class:`Stamped` — what a port value with a time stamp is (the framework's
+  :class:`~redundancy.rtc.TimedDoubleSeq`: time stamp [s] + doubles).
 * :class:`PortLayout` — names, order and units of a port's values; :func:`port_catalog` gives
   the layouts of every port of the specification by ``(component, port)``, built from a robot
   description.
@@ -25,7 +26,7 @@ from .conversions import (
     xyzr_to_transforms,
 )
 from .layout import Direction, PortLayout, PoseBlock
-from .timed import TimedDoubleSeq
+from .stamped import Stamped
 from .validation import (
     ROTATION_TOLERANCE,
     Rejection,
@@ -43,7 +44,7 @@ __all__ = [
     "PoseBlock",
     "Rejection",
     "RejectionKind",
-    "TimedDoubleSeq",
+    "Stamped",
     "Unit",
     "build_port_catalog",
     "final_target_to_pose",

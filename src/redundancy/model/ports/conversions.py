@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .layout import FloatArray, PortLayout
-from .timed import TimedDoubleSeq
+from .stamped import Stamped
 
 __all__ = [
     "final_target_to_pose",
@@ -32,11 +32,11 @@ __all__ = [
     "xyzr_to_transforms",
 ]
 
-PortValues = TimedDoubleSeq | npt.ArrayLike
+PortValues = Stamped | npt.ArrayLike
 
 
 def _values(layout: PortLayout, values: PortValues) -> FloatArray:
-    data = values.data if isinstance(values, TimedDoubleSeq) else values
+    data = values.data if isinstance(values, Stamped) else values
     array = np.asarray(data, dtype=np.float64)
     if array.shape != (len(layout),):
         raise ValueError(f"port {layout.port}: expected {len(layout)} values, got {array.shape}")

@@ -25,7 +25,7 @@ import numpy as np
 from .fast_check import looks_valid
 from .layout import FloatArray, PortLayout
 from .plausible import REACH
-from .timed import TimedDoubleSeq
+from .stamped import Stamped
 
 __all__ = [
     "MAX_OFFSET_MM",
@@ -123,14 +123,15 @@ def validate(
 ) -> Rejection | None:
     """Check one value of the port ``layout``: ``None`` when it is fine, else the first problem.
 
-    ``values`` is a :class:`TimedDoubleSeq` (its time stamp must be finite too) or any sequence
+    ``values`` is a port value with a time stamp (:class:`~.stamped.Stamped`, e.g.
+    :class:`~redundancy.rtc.TimedDoubleSeq`: its stamp must be finite too) or any sequence
     or array. Checked in order: numbers, a flat sequence, the length, finiteness (the first
     non-finite field is named), every rotation of the layout's poses (orthonormal within
     ``tol``, determinant +1), then the plausible range of every field (``layout.lower`` …
     ``layout.upper``; the first field outside is named)."""
     port = layout.port
     data = values
-    if isinstance(values, TimedDoubleSeq):
+    if isinstance(values, Stamped):
         if not math.isfinite(values.tm):
             text = f"port {port}: time stamp tm is {_describe_non_finite(values.tm)}"
             return Rejection(port, RejectionKind.NON_FINITE, text, field="tm")

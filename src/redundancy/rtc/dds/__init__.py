@@ -54,6 +54,9 @@ from redundancy.rtc.dds.node import (
     monitor,
     wait_for_components,
 )
+from redundancy.rtc.dds.options import DEFAULT_SERVICE_TIMEOUT_S, DdsOptions
+from redundancy.rtc.dds.pubsub import DdsConnector
+from redundancy.rtc.dds.request_reply import DdsServiceChannel, dds_channel
 from redundancy.rtc.dds.services import (
     CallStatus,
     JsonCodec,
@@ -61,14 +64,7 @@ from redundancy.rtc.dds.services import (
     register_service_codec,
     service_codec,
 )
-from redundancy.rtc.dds.transport import (
-    DEFAULT_SERVICE_TIMEOUT_S,
-    DdsConnector,
-    DdsOptions,
-    DdsServiceChannel,
-    DdsTransport,
-    dds_channel,
-)
+from redundancy.rtc.dds.transport import DdsTransport
 from redundancy.rtc.transport import register_transport
 
 __all__ = [

@@ -40,7 +40,7 @@ import numpy as np
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.types import int32, uint32
 
-from redundancy.model.ports import TimedDoubleSeq
+from redundancy.rtc.timed import TimedDoubleSeq
 
 if TYPE_CHECKING:
     Doubles = list[float]

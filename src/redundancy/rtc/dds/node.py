@@ -21,7 +21,6 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
 
-from redundancy.model.ports import TimedDoubleSeq
 from redundancy.rtc.component import Component, ComponentState
 from redundancy.rtc.dds.transport import DdsTransport
 from redundancy.rtc.errors import ParameterError, SourceLocation, SystemFileError, WiringError
@@ -34,6 +33,7 @@ from redundancy.rtc.registry import ComponentRegistry, default_registry
 from redundancy.rtc.service import ProvidedService, RequiredService
 from redundancy.rtc.system import System
 from redundancy.rtc.system_file import ContextKind, SystemDescription
+from redundancy.rtc.timed import TimedDoubleSeq
 from redundancy.rtc.transport import connect, connect_service
 
 __all__ = [

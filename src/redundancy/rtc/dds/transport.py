@@ -38,43 +38,21 @@ can be read) and the provider goes on serving; a reply that does not decode is i
 
 from __future__ import annotations
 
-import logging
-import math
-import os
-import secrets
-import struct
 import threading
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, TypeVar
 
-from cyclonedds._clayer import ddspy_take
-from cyclonedds.core import (
-    DDSException,
-    GuardCondition,
-    InstanceState,
-    ReadCondition,
-    SampleState,
-    ViewState,
-    WaitSet,
-)
+from cyclonedds.core import DDSException, GuardCondition, WaitSet
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
-from cyclonedds.qos import Policy, Qos
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
-from cyclonedds.util import duration
 
-from redundancy.model.ports import TimedDoubleSeq
 from redundancy.rtc.clock import Clock
 from redundancy.rtc.dds.config import apply_default_config
-from redundancy.rtc.dds.errors import (
-    DdsUnavailable,
-    MarshalError,
-    RemoteServiceError,
-    ServiceTimeout,
-)
+from redundancy.rtc.dds.entities import delete_entity, publications_matched, subscriptions_matched
+from redundancy.rtc.dds.errors import DdsUnavailable
 from redundancy.rtc.dds.messages import (
     FLOAT64_MULTI_ARRAY,
     TIMED_FLOAT64_MULTI_ARRAY,
@@ -84,588 +62,25 @@ from redundancy.rtc.dds.messages import (
     carried_types,
     value_codec,
 )
-from redundancy.rtc.dds.naming import data_topic, normalize_namespace, reply_topic, request_topic
-from redundancy.rtc.dds.services import CallStatus, ServiceCodec, service_codec
-from redundancy.rtc.errors import ServiceUnavailable, UnknownOperationError, WiringError
+from redundancy.rtc.dds.naming import data_topic
+from redundancy.rtc.dds.options import DdsOptions, data_qos, history_depth, nanoseconds
+from redundancy.rtc.dds.pubsub import DdsConnector, Publication, Subscription
+from redundancy.rtc.dds.request_reply import (
+    DdsServiceChannel,
+    RemoteConsumerChannel,
+    Server,
+)
+from redundancy.rtc.dds.services import ServiceCodec, service_codec
+from redundancy.rtc.errors import WiringError
 from redundancy.rtc.execution import ExecutionContext
-from redundancy.rtc.guard import Refusals
 from redundancy.rtc.ports import NEWEST, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.service import ProvidedService, RequiredService, ServiceChannel
+from redundancy.rtc.timed import TimedDoubleSeq
+from redundancy.rtc.transport import NetworkTransport
 
-__all__ = [
-    "DEFAULT_SERVICE_TIMEOUT_S",
-    "ENV_DOMAIN",
-    "ENV_NAMESPACE",
-    "ENV_TIMED",
-    "ENV_TIMEOUT",
-    "MAX_REQUEST_BYTES",
-    "SAMPLE_OVERHEAD_BYTES",
-    "DdsConnector",
-    "DdsOptions",
-    "DdsServiceChannel",
-    "DdsTransport",
-    "dds_channel",
-]
+__all__ = ["DdsTransport"]
 
 T = TypeVar("T")
-
-logger = logging.getLogger("redundancy.rtc.dds")
-
-DEFAULT_SERVICE_TIMEOUT_S = 1.0
-ENV_NAMESPACE = "REDUNDANCY_DDS_NAMESPACE"
-ENV_DOMAIN = "REDUNDANCY_DDS_DOMAIN"
-ENV_TIMED = "REDUNDANCY_DDS_TIMED"
-ENV_TIMEOUT = "REDUNDANCY_DDS_TIMEOUT_S"
-MAX_DOMAIN_ID = 232
-SERVICE_DEPTH = 16
-_TAKE = 64
-_ANY = SampleState.Any | ViewState.Any | InstanceState.Any
-SAMPLE_OVERHEAD_BYTES = 1024
-"""What a data sample may hold besides its numbers [bytes]: the encapsulation header, the
-stamp, a layout of a few labelled dimensions. A sample larger than this plus 8 bytes per number
-of its in-port's ``max_length`` is refused undecoded."""
-MAX_REQUEST_BYTES = 1 << 16
-"""The largest service request decoded [bytes] (a ``RedundancyConfig`` request is about 300);
-a larger one gets a ``BAD_REQUEST`` reply undecoded."""
-_HEADER = struct.Struct("<Qq")
-_HEADER_BE = struct.Struct(">Qq")
-_TRUE = {"1", "true", "yes", "on"}
-
-
-def _ns(seconds: float) -> int:
-    return max(0, int(seconds * 1e9))
-
-
-@dataclass(frozen=True)
-class DdsOptions:
-    """Settings of a :class:`DdsTransport`.
-
-    Attributes:
-        namespace: prefix of every topic name (``""``: none; ROS 2 tokens separated by ``/``).
-        domain_id: the DDS domain (0–232; ROS 2's ``ROS_DOMAIN_ID``).
-        timed: carry data ports as ``TimedFloat64MultiArray`` (with the writer's stamp)
-            instead of ROS 2's ``Float64MultiArray`` (without).
-        service_timeout_s: how long a service call waits for a provider to be discovered and
-            then for its reply, seconds.
-    """
-
-    namespace: str = ""
-    domain_id: int = 0
-    timed: bool = False
-    service_timeout_s: float = DEFAULT_SERVICE_TIMEOUT_S
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "namespace", normalize_namespace(self.namespace))
-        domain = self.domain_id
-        if isinstance(domain, bool) or not isinstance(domain, int):
-            raise ValueError(f"domain_id must be an integer, got {domain!r}")
-        if not 0 <= domain <= MAX_DOMAIN_ID:
-            raise ValueError(f"domain_id must be in 0..{MAX_DOMAIN_ID}, got {domain}")
-        timeout = self.service_timeout_s
-        if not (isinstance(timeout, int | float) and math.isfinite(timeout) and timeout > 0):
-            raise ValueError(f"service_timeout_s must be a positive number, got {timeout!r}")
-
-    @classmethod
-    def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: Any) -> DdsOptions:
-        """Options from the environment, then ``overrides`` (keyword = attribute).
-
-        ``REDUNDANCY_DDS_NAMESPACE``; ``REDUNDANCY_DDS_DOMAIN`` (else ``ROS_DOMAIN_ID``, else 0);
-        ``REDUNDANCY_DDS_TIMED`` (``true``/``false``); ``REDUNDANCY_DDS_TIMEOUT_S``.
-        """
-        env = os.environ if environ is None else environ
-        values: dict[str, Any] = {}
-        if env.get(ENV_NAMESPACE):
-            values["namespace"] = env[ENV_NAMESPACE]
-        domain = env.get(ENV_DOMAIN) or env.get("ROS_DOMAIN_ID")
-        if domain:
-            try:
-                values["domain_id"] = int(domain)
-            except ValueError:
-                raise ValueError(f"invalid DDS domain id {domain!r}: expected 0..232") from None
-        if env.get(ENV_TIMED):
-            values["timed"] = env[ENV_TIMED].strip().lower() in _TRUE
-        if env.get(ENV_TIMEOUT):
-            values["service_timeout_s"] = float(env[ENV_TIMEOUT])
-        values.update(overrides)
-        return cls(**values)
-
-
-def _data_qos(depth: int) -> Qos:
-    return Qos(
-        Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
-        Policy.Durability.TransientLocal,
-        Policy.History.KeepLast(depth),
-    )
-
-
-_REQUEST_QOS = Qos(
-    Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
-    Policy.Durability.Volatile,
-    Policy.History.KeepLast(SERVICE_DEPTH),
-)
-_REPLY_QOS = Qos(
-    Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
-    Policy.Durability.TransientLocal,
-    Policy.History.KeepLast(SERVICE_DEPTH),
-)
-
-
-def _depth(policy: ConnectorPolicy) -> int:
-    return policy.length if policy.kind == "fifo" else 1
-
-
-def _delete(entity: Any) -> None:
-    """Delete a Cyclone DDS entity now (its Python wrapper forgets it, so no second delete)."""
-    if entity is None:
-        return
-    try:
-        children = entity.get_children()
-    except (DDSException, AttributeError):
-        children = []
-    for child in children:
-        if child is not None:
-            _delete(child)
-    try:
-        entity.__del__()
-    except Exception:  # an entity already gone in C
-        logger.debug("deleting %r failed", entity, exc_info=True)
-
-
-def _publications_matched(writer: DataWriter[Any]) -> int:
-    """Readers matched by ``writer`` now."""
-    status = writer.get_publication_matched_status()  # type: ignore[no-untyped-call]
-    return int(status.current_count)
-
-
-def _subscriptions_matched(reader: DataReader[Any]) -> int:
-    """Writers matched by ``reader`` now."""
-    status = reader.get_subscription_matched_status()  # type: ignore[no-untyped-call]
-    return int(status.current_count)
-
-
-def _take_serialized(reader: DataReader[Any]) -> tuple[list[bytes], bool]:
-    """Take up to ``_TAKE`` samples of ``reader`` as their CDR bytes (with the encapsulation
-    header), without decoding them — what ``DataReader.take`` does before it deserializes
-    (cyclonedds 0.10–11) — and whether that was all. Samples without data (disposals) are
-    left out."""
-    taken = ddspy_take(reader._ref, _ANY, _TAKE)
-    if isinstance(taken, int):
-        raise DDSException(taken, f"Occurred while taking data in {reader!r}")
-    return [data for data, info in taken if info.valid_data], len(taken) < _TAKE
-
-
-def _request_header(data: bytes) -> tuple[int, int] | None:
-    """``(guid, seq)`` of a serialized request (the first two fields after the 4-byte
-    encapsulation header), ``None`` if it is too short."""
-    if len(data) < 4 + _HEADER.size:
-        return None
-    header = _HEADER if data[1] & 1 else _HEADER_BE  # the representation's low bit: little-endian
-    guid, seq = header.unpack_from(data, 4)
-    return int(guid), int(seq)
-
-
-class _Publication:
-    """The one writer of a local out-port's topic, shared by the port's connectors."""
-
-    def __init__(
-        self, transport: DdsTransport, source: OutPort[Any], codec: ValueCodec, depth: int
-    ) -> None:
-        self.transport = transport
-        self.source = source
-        self.codec = codec
-        self.topic_name = data_topic(transport.namespace, source.owner, source.name)
-        self.depth = depth
-        self.writer: DataWriter[Any] = transport._writer(self.topic_name, depth)
-        self.connectors: list[DdsConnector] = []
-        self.written = 0
-
-    def grow(self, depth: int) -> None:
-        """Recreate the writer with a deeper history (only while wiring, before any write)."""
-        if depth <= self.depth:
-            return
-        _delete(self.writer)
-        self.depth = depth
-        self.writer = self.transport._writer(self.topic_name, depth)
-
-    def write(self, value: Any, stamp: float) -> None:
-        self.writer.write(self.codec.to_message(value, stamp, self.transport.timed))
-        self.written += 1
-
-
-class _Subscription:
-    """A reader of an out-port's topic feeding one local in-port."""
-
-    def __init__(
-        self, transport: DdsTransport, topic_name: str, target: InPort[Any], codec: ValueCodec
-    ) -> None:
-        self.topic_name = topic_name
-        self.target = target
-        self.codec = codec
-        self.depth = _depth(target.policy)
-        self.reader: DataReader[Any] = transport._reader(topic_name, self.depth)
-        self.data_type = transport._data_type
-        self.condition = ReadCondition(self.reader, _ANY)
-        self.dropped = 0
-        """Samples that could not be decoded into the port's type (refused by the port too)."""
-
-    def deliver(self, now: float) -> int:
-        """Hand every sample taken to the in-port (through its guard); how many it accepted."""
-        count = 0
-        target = self.target
-        guard = target.guard  # (a component may guard its ports after they are connected)
-        length = guard.max_length if guard is not None else None
-        max_bytes = SAMPLE_OVERHEAD_BYTES + 8 * length if length is not None else None
-        while True:
-            batch, done = _take_serialized(self.reader)
-            for data in batch:
-                if max_bytes is not None and len(data) > max_bytes:
-                    target.refuse(
-                        f"a sample of {len(data)} bytes on {self.topic_name}: more than "
-                        f"{max_bytes} for the {length} values of the port (refused undecoded)",
-                        now,
-                    )
-                    continue
-                try:
-                    message = self.data_type.deserialize(data)
-                    value, stamp = self.codec.from_message(message, now)
-                except Exception as error:  # anything a foreign writer sends must not stop us
-                    self.dropped += 1
-                    target.refuse(
-                        f"a sample of {self.topic_name} that is not a {self.codec.type_name}: "
-                        f"{type(error).__name__}: {error}",
-                        now,
-                    )
-                    continue
-                if target.offer(value, stamp, now):
-                    count += 1
-            if done:
-                return count
-
-
-class DdsConnector:
-    """A connection carried by DDS (see :class:`DdsTransport`); ``topic`` is its topic name."""
-
-    def __init__(
-        self,
-        source: OutPort[Any],
-        targets: Sequence[InPort[Any]],
-        policy: ConnectorPolicy | None,
-        topic: str,
-        publication: _Publication | None,
-        subscriptions: Sequence[_Subscription],
-        transport: DdsTransport,
-    ) -> None:
-        self.source: OutPort[Any] = source
-        self.targets: tuple[InPort[Any], ...] = tuple(targets)
-        self.policy = policy
-        self.topic = topic
-        self._publication = publication
-        self._subscriptions = list(subscriptions)
-        self._transport = transport
-
-    def send(self, value: Any, stamp: float) -> None:
-        """Publish ``value`` (once per out-port, whatever the number of its connectors)."""
-        publication = self._publication
-        if (
-            publication is not None
-            and publication.connectors[0] is self
-            and not self._transport.closed
-        ):
-            publication.write(value, stamp)
-
-    def close(self) -> None:
-        """Stop reading for the local targets; delete the writer with the port's last connector."""
-        self._transport._close_connector(self, self._publication, self._subscriptions)
-        self._publication = None
-        self._subscriptions = []
-
-    def __repr__(self) -> str:
-        targets = ", ".join(t.full_name for t in self.targets)
-        return f"DdsConnector({self.source.full_name} -> {targets} on {self.topic!r})"
-
-
-class _Server:
-    """The request reader and reply writer of a local provided service port."""
-
-    def __init__(
-        self, transport: DdsTransport, provider: ProvidedService[Any], codec: ServiceCodec
-    ) -> None:
-        ns = transport.namespace
-        self.provider = provider
-        self.codec = codec
-        self.request_topic = request_topic(ns, provider.owner, provider.name)
-        self.reply_topic = reply_topic(ns, provider.owner, provider.name)
-        request = transport._topic(self.request_topic, codec.request_type)
-        reply = transport._topic(self.reply_topic, codec.reply_type)
-        self.reader: DataReader[Any] = DataReader(transport.participant, request, _REQUEST_QOS)
-        self.writer: DataWriter[Any] = DataWriter(transport.participant, reply, _REPLY_QOS)
-        self.condition = ReadCondition(self.reader, _ANY)
-        self.clock = transport.clock
-        self.served = 0
-        self.max_request_bytes = MAX_REQUEST_BYTES
-        self.refusals = Refusals(provider.full_name, logger, "request")
-        """Requests answered with an error status (``BAD_REQUEST``, ``UNKNOWN_OPERATION``),
-        logged once per episode; ``refusals.count``."""
-        self.remote_consumers: set[str] = set()
-        """Consumer ports of other processes bound to this provider (by the system file)."""
-
-    def serve(self) -> int:
-        count = 0
-        while True:
-            batch, done = _take_serialized(self.reader)
-            for data in batch:
-                self._answer_serialized(data)
-                count += 1
-            if done:
-                self.served += count
-                return count
-
-    def _answer_serialized(self, data: bytes) -> None:
-        if len(data) > self.max_request_bytes:
-            why = f"a request of {len(data)} bytes (at most {self.max_request_bytes} are decoded)"
-            self._refuse_serialized(data, why)
-            return
-        try:
-            message = self.codec.request_type.deserialize(data)
-        except Exception as error:  # anything a foreign writer sends must not stop us
-            why = f"cannot decode the request: {type(error).__name__}: {error}"
-            self._refuse_serialized(data, why)
-            return
-        self._answer(message)
-
-    def _refuse_serialized(self, data: bytes, why: str) -> None:
-        """A request that cannot be decoded: a ``BAD_REQUEST`` reply if its header can be read."""
-        text = f"{self.provider.full_name}: {why}"
-        self.refusals.refuse(text, self.clock.now)
-        header = _request_header(data)
-        if header is not None:
-            self._reply(*header, CallStatus.BAD_REQUEST, text, None)
-
-    def _error(self, guid: int, seq: int, status: CallStatus, text: str) -> None:
-        self.refusals.refuse(text, self.clock.now)
-        self._reply(guid, seq, status, text, None)
-
-    def _reply(self, guid: int, seq: int, status: CallStatus, error: str, result: Any) -> None:
-        try:
-            reply = self.codec.encode_reply(guid, seq, status, error, result)
-        except MarshalError as problem:
-            reply = self.codec.encode_reply(guid, seq, CallStatus.BAD_RESULT, str(problem), None)
-        self.writer.write(reply)
-
-    def _answer(self, message: Any) -> None:
-        guid, seq = int(message.guid), int(message.seq)
-        name = self.provider.full_name
-        try:
-            call = self.codec.decode_request(message)
-        except UnknownOperationError as error:
-            self._error(guid, seq, CallStatus.UNKNOWN_OPERATION, f"{name}: {error}")
-            return
-        except Exception as error:
-            text = f"{name} cannot decode the request: {type(error).__name__}: {error}"
-            self._error(guid, seq, CallStatus.BAD_REQUEST, text)
-            return
-        method = None
-        for method_name in call.method_names():
-            candidate = getattr(self.provider.implementation, method_name, None)
-            if not method_name.startswith("_") and callable(candidate):
-                method = candidate
-                break
-        if method is None:
-            text = (
-                f"{self.provider.interface} provided by {name!r} has no operation "
-                f"{call.operation!r}"
-            )
-            self._error(guid, seq, CallStatus.UNKNOWN_OPERATION, text)
-            return
-        self.refusals.accept(self.clock.now)
-        try:
-            result = method(*call.args, **dict(call.kwargs))
-        except Exception as error:
-            text = f"{type(error).__name__}: {error}"
-            logger.warning("%s: %s raised %s", name, call.operation, text)
-            self._reply(guid, seq, CallStatus.PROVIDER_ERROR, text, None)
-            return
-        self._reply(guid, seq, CallStatus.OK, "", result)
-
-    def entities(self) -> list[Any]:
-        return [self.condition, self.reader, self.writer]
-
-
-class DdsServiceChannel:
-    """A consumer's channel to a provider over DDS: one request/reply exchange per call.
-
-    A call waits (up to ``timeout_s``) for the provider's request reader and reply writer to
-    be matched, raising :class:`~redundancy.rtc.errors.ServiceUnavailable` if none shows up,
-    then for the reply with its ``seq``, raising
-    :class:`~redundancy.rtc.dds.errors.ServiceTimeout` if it does not come. While it waits in
-    the execution thread it answers the requests to this process's own providers, so two
-    components of one process (or two processes calling each other) cannot deadlock.
-    """
-
-    def __init__(
-        self,
-        transport: DdsTransport,
-        consumer: RequiredService[Any],
-        provider_owner: str,
-        provider_port: str,
-        interface: str,
-        codec: ServiceCodec,
-        timeout_s: float,
-    ) -> None:
-        ns = transport.namespace
-        self.consumer = consumer
-        self.provider_name = f"{provider_owner}.{provider_port}"
-        self.interface = interface
-        self.codec = codec
-        self.timeout_s = float(timeout_s)
-        self.request_topic = request_topic(ns, provider_owner, provider_port)
-        self.reply_topic = reply_topic(ns, provider_owner, provider_port)
-        self.guid = secrets.randbits(64) or 1
-        self.calls = 0
-        self._seq = 0
-        self._transport = transport
-        self._lock = threading.Lock()
-        request = transport._topic(self.request_topic, codec.request_type)
-        reply = transport._topic(self.reply_topic, codec.reply_type)
-        self._writer: DataWriter[Any] = DataWriter(transport.participant, request, _REQUEST_QOS)
-        self._reader: DataReader[Any] = DataReader(transport.participant, reply, _REPLY_QOS)
-        self._condition = ReadCondition(self._reader, _ANY)
-        self._ws_reply = WaitSet(transport.participant)
-        self._ws_reply.attach(self._condition)
-        self._ws_pump = WaitSet(transport.participant)
-        self._ws_pump.attach(self._condition)
-        self._closed = False
-
-    @property
-    def matched(self) -> bool:
-        """Whether a provider's request reader and reply writer are matched."""
-        return _publications_matched(self._writer) > 0 and _subscriptions_matched(self._reader) > 0
-
-    def wait_for_provider(self, timeout_s: float) -> bool:
-        """Wait up to ``timeout_s`` for a provider; whether one is matched."""
-        deadline = time.perf_counter() + timeout_s
-        while not self.matched:
-            if time.perf_counter() >= deadline:
-                return False
-            self._pump()
-            time.sleep(0.002)
-        return True
-
-    def _pump(self) -> bool:
-        transport = self._transport
-        if transport._may_serve():
-            transport.serve_requests()
-            return True
-        return False
-
-    def call(self, operation: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
-        """Call ``operation`` on the provider and return its result (see the class)."""
-        if self._closed:
-            raise ServiceUnavailable(f"the DDS channel of {self.consumer.full_name} is closed")
-        wire = self.codec.wire_operation(operation)
-        with self._lock:
-            self._seq += 1
-            seq = self._seq
-            request = self.codec.encode_request(self.guid, seq, operation, args, kwargs)
-            deadline = time.perf_counter() + self.timeout_s
-            self._await_provider(deadline, wire)
-            self._writer.write(request)
-            self.calls += 1
-            status, error, result = self._await_reply(seq, deadline, wire)
-        if status == CallStatus.OK:
-            return result
-        where = f"{self.provider_name}.{wire}"
-        if status == CallStatus.UNKNOWN_OPERATION:
-            raise UnknownOperationError(error)
-        if status == CallStatus.BAD_REQUEST:
-            raise MarshalError(f"{where}: {error}")
-        error_type, _, message = error.partition(": ")
-        raise RemoteServiceError(f"{where} failed: {error}", error_type, message)
-
-    def _describe(self) -> str:
-        t = self._transport
-        return (
-            f"{self.interface} provider {self.provider_name} (topic {self.request_topic!r}, "
-            f"namespace {t.namespace!r}, domain {t.options.domain_id})"
-        )
-
-    def _await_provider(self, deadline: float, operation: str) -> None:
-        while not self.matched:
-            self._pump()
-            remaining = deadline - time.perf_counter()
-            if remaining <= 0:
-                raise ServiceUnavailable(
-                    f"{self.consumer.full_name} cannot call {operation}: no {self._describe()} "
-                    f"was discovered within {self.timeout_s:g} s — is it running?"
-                )
-            time.sleep(min(remaining, 0.002))
-
-    def _take_reply(self, seq: int) -> tuple[int, str, Any] | None:
-        found: tuple[int, str, Any] | None = None
-        while True:
-            batch, done = _take_serialized(self._reader)
-            for data in batch:
-                if _request_header(data) != (self.guid, seq):
-                    continue  # another client's, an older call's, or too short
-                try:
-                    found = self.codec.decode_reply(self.codec.reply_type.deserialize(data))
-                except Exception as error:  # a foreign writer's reply must not stop the caller
-                    logger.warning(
-                        "%s: ignoring a reply on %s that does not decode: %s: %s",
-                        self.consumer.full_name,
-                        self.reply_topic,
-                        type(error).__name__,
-                        error,
-                    )
-            if done:
-                return found
-
-    def _await_reply(self, seq: int, deadline: float, operation: str) -> tuple[int, str, Any]:
-        while True:
-            found = self._take_reply(seq)
-            if found is not None:
-                return found
-            pumping = self._pump()
-            if pumping and self._condition.is_triggered():
-                continue
-            remaining = deadline - time.perf_counter()
-            if remaining <= 0:
-                raise ServiceTimeout(
-                    f"{self.consumer.full_name}: {operation} got no reply from the "
-                    f"{self._describe()} within {self.timeout_s:g} s"
-                )
-            (self._ws_pump if pumping else self._ws_reply).wait(_ns(remaining))
-
-    def close(self) -> None:
-        """Release the channel (a later call raises ``ServiceUnavailable``)."""
-        if self._closed:
-            return
-        self._closed = True
-        self._transport._forget_client(self)
-        for entity in self.entities():
-            _delete(entity)
-
-    def entities(self) -> list[Any]:
-        return [self._ws_reply, self._ws_pump, self._condition, self._reader, self._writer]
-
-    def attach_server(self, server: _Server) -> None:
-        self._ws_pump.attach(server.condition)
-
-
-class _RemoteConsumerChannel:
-    """What a consumer port of another process is bound to here: it cannot call from here."""
-
-    def __init__(self, consumer: RequiredService[Any]) -> None:
-        self._consumer = consumer
-
-    def call(self, operation: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
-        raise ServiceUnavailable(
-            f"{self._consumer.full_name} belongs to a component of another process: it cannot "
-            f"call {operation!r} from this one"
-        )
-
-    def close(self) -> None:
-        """Nothing to release."""
 
 
 class DdsTransport:
@@ -706,9 +121,9 @@ class DdsTransport:
             TimedFloat64MultiArray if self.options.timed else Float64MultiArray
         )
         self._topics: dict[str, Topic[Any]] = {}
-        self._publications: dict[str, _Publication] = {}
-        self._subscriptions: list[_Subscription] = []
-        self._servers: dict[str, _Server] = {}
+        self._publications: dict[str, Publication] = {}
+        self._subscriptions: list[Subscription] = []
+        self._servers: dict[str, Server] = {}
         self._clients: list[DdsServiceChannel] = []
         self._connectors: list[DdsConnector] = []
         self._guard = GuardCondition(self.participant)
@@ -786,11 +201,11 @@ class DdsTransport:
 
     def _writer(self, topic_name: str, depth: int) -> DataWriter[Any]:
         topic = self._topic(topic_name, self._data_type)
-        return DataWriter(self.participant, topic, _data_qos(depth))
+        return DataWriter(self.participant, topic, data_qos(depth))
 
     def _reader(self, topic_name: str, depth: int) -> DataReader[Any]:
         topic = self._topic(topic_name, self._data_type)
-        return DataReader(self.participant, topic, _data_qos(depth))
+        return DataReader(self.participant, topic, data_qos(depth))
 
     # ------------------------------------------------------------------ Transport protocol
     def open_connector(
@@ -811,13 +226,13 @@ class DdsTransport:
             if target_codec is None:
                 raise WiringError(_cannot_carry(target.full_name, target.value_type))
             target_codecs.append(target_codec)
-        depth = max((_depth(policy or t.policy) for t in targets), default=1)
+        depth = max((history_depth(policy or t.policy) for t in targets), default=1)
         with self._lock:
             publication = None
             if self.hosts(source.owner):
                 publication = self._publications.get(source.full_name)
                 if publication is None:
-                    publication = _Publication(self, source, codec, depth)
+                    publication = Publication(self, source, codec, depth)
                     self._publications[source.full_name] = publication
                 else:
                     publication.grow(depth)
@@ -835,8 +250,8 @@ class DdsTransport:
             self._connectors.append(connector)
         return connector
 
-    def _subscribe(self, topic: str, target: InPort[Any], codec: ValueCodec) -> _Subscription:
-        subscription = _Subscription(self, topic, target, codec)
+    def _subscribe(self, topic: str, target: InPort[Any], codec: ValueCodec) -> Subscription:
+        subscription = Subscription(self, topic, target, codec)
         self._subscriptions.append(subscription)
         self._ws_all.attach(subscription.condition)
         return subscription
@@ -854,7 +269,7 @@ class DdsTransport:
                 server = self._servers.get(provider.full_name)
                 if server is not None:
                     server.remote_consumers.add(consumer.full_name)
-                return _RemoteConsumerChannel(consumer)
+                return RemoteConsumerChannel(consumer)
             return self.client(consumer, provider.owner, provider.name, provider.interface)
 
     # ------------------------------------------------------------------ direct use
@@ -865,7 +280,7 @@ class DdsTransport:
         with self._lock:
             if provider.full_name in self._servers:
                 return
-            server = _Server(self, provider, codec)
+            server = Server(self, provider, codec)
             self._servers[provider.full_name] = server
             self._ws_services.attach(server.condition)
             self._ws_all.attach(server.condition)
@@ -966,7 +381,7 @@ class DdsTransport:
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
                 break
-            self._ws_services.wait(_ns(remaining))
+            self._ws_services.wait(nanoseconds(remaining))
             if self._guard.take():
                 break
         self.poll()
@@ -977,7 +392,7 @@ class DdsTransport:
         handled = self.poll()
         if handled:
             return handled
-        self._ws_all.wait(_ns(timeout_s))
+        self._ws_all.wait(nanoseconds(timeout_s))
         self._guard.take()
         return self.poll()
 
@@ -999,13 +414,13 @@ class DdsTransport:
         publication = self._publications.get(out_port)
         if publication is None:
             return 0
-        return _publications_matched(publication.writer)
+        return publications_matched(publication.writer)
 
     def matched_writers(self, in_port: InPort[Any]) -> int:
         """How many writers feed the local in-port's reader."""
         for subscription in self._subscriptions:
             if subscription.target is in_port:
-                return _subscriptions_matched(subscription.reader)
+                return subscriptions_matched(subscription.reader)
         return 0
 
     def unmatched(self) -> list[str]:
@@ -1021,20 +436,20 @@ class DdsTransport:
                 for t in c.targets
                 if not self.hosts(t.owner)
             }
-            if _publications_matched(publication.writer) < len(remote):
+            if publications_matched(publication.writer) < len(remote):
                 missing.append(f"{publication.source.full_name} → {', '.join(sorted(remote))}")
         for subscription in self._subscriptions:
             target = subscription.target
             source = target.connector.source if target.connector is not None else None
             if source is not None and self.hosts(source.owner):
                 continue
-            if _subscriptions_matched(subscription.reader) < 1:
+            if subscriptions_matched(subscription.reader) < 1:
                 missing.append(f"{target.full_name} ← {subscription.topic_name}")
         for client in self._clients:
             if not self.hosts(client.provider_name.partition(".")[0]) and not client.matched:
                 missing.append(f"{client.consumer.full_name} → {client.provider_name}")
         for server in self._servers.values():
-            if _subscriptions_matched(server.reader) < len(server.remote_consumers):
+            if subscriptions_matched(server.reader) < len(server.remote_consumers):
                 consumers = ", ".join(sorted(server.remote_consumers))
                 missing.append(f"{server.provider.full_name} ← {consumers}")
         return missing
@@ -1064,7 +479,7 @@ class DdsTransport:
             if remaining <= 0:
                 return False
             if poll:
-                self._ws_all.wait(_ns(min(remaining, 0.01)))
+                self._ws_all.wait(nanoseconds(min(remaining, 0.01)))
             else:
                 time.sleep(min(remaining, 0.005))
 
@@ -1072,8 +487,8 @@ class DdsTransport:
     def _close_connector(
         self,
         connector: DdsConnector,
-        publication: _Publication | None,
-        subscriptions: Sequence[_Subscription],
+        publication: Publication | None,
+        subscriptions: Sequence[Subscription],
     ) -> None:
         with self._lock:
             if connector in self._connectors:
@@ -1082,13 +497,13 @@ class DdsTransport:
                 if subscription in self._subscriptions:
                     self._subscriptions.remove(subscription)
                     self._ws_all.detach(subscription.condition)
-                    _delete(subscription.condition)
-                    _delete(subscription.reader)
+                    delete_entity(subscription.condition)
+                    delete_entity(subscription.reader)
             if publication is not None and connector in publication.connectors:
                 publication.connectors.remove(connector)
                 if not publication.connectors:
                     self._publications.pop(publication.source.full_name, None)
-                    _delete(publication.writer)
+                    delete_entity(publication.writer)
 
     def _forget_client(self, client: DdsServiceChannel) -> None:
         with self._lock:
@@ -1111,8 +526,8 @@ class DdsTransport:
             entities += [p.writer for p in self._publications.values()]
             entities += [self._guard, *self._topics.values()]
             for entity in entities:
-                _delete(entity)
-            _delete(self.participant)
+                delete_entity(entity)
+            delete_entity(self.participant)
             self._clients.clear()
             self._servers.clear()
             self._subscriptions.clear()
@@ -1128,7 +543,7 @@ def _cannot_carry(port: str, value_type: object) -> str:
     )
 
 
-def dds_channel(port: RequiredService[Any]) -> DdsServiceChannel | None:
-    """The DDS channel a required service port is bound to, if it is one."""
-    channel = port.channel
-    return channel if isinstance(channel, DdsServiceChannel) else None
+def _implements_the_contract(transport: DdsTransport) -> NetworkTransport:
+    """Never called: mypy checks here that :class:`DdsTransport` is a
+    :class:`~redundancy.rtc.transport.NetworkTransport`."""
+    return transport
