@@ -11,6 +11,7 @@ from typing import Any
 
 import pytest
 
+import redundancy.components.config_codec  # noqa: F401  (RedundancyConfig over DDS)
 from redundancy.rtc import Clock
 from redundancy.rtc.dds import DdsOptions, DdsTransport, DdsUnavailable
 

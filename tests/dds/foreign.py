@@ -82,7 +82,10 @@ class _Foreigner:
         from cyclonedds.sub import DataReader
         from cyclonedds.topic import Topic
 
-        from redundancy.rtc.dds.services import RedundancyConfigReply, RedundancyConfigRequest
+        from redundancy.components.config_codec import (
+            RedundancyConfigReply,
+            RedundancyConfigRequest,
+        )
 
         if service not in self.clients:
             p = self.participant
@@ -124,7 +127,7 @@ class _Foreigner:
         return int(ddspy_write(writer._ref, payload))
 
     def call(self, service: str, payload: bytes, seq: int) -> Any:
-        from redundancy.rtc.dds.services import RedundancyConfigReply
+        from redundancy.components.config_codec import RedundancyConfigReply
 
         writer, reader = self.client(service)
         code = self.write_raw(writer, payload)
@@ -158,7 +161,7 @@ def _take(reader: Any) -> list[tuple[bytes, Any]]:
 
 def request_bytes(fields: dict[str, Any], seq: int) -> bytes:
     """A serialized ``RedundancyConfig`` request with these fields (``guid`` :data:`GUID`)."""
-    from redundancy.rtc.dds.services import RedundancyConfigRequest
+    from redundancy.components.config_codec import RedundancyConfigRequest
 
     return bytes(RedundancyConfigRequest(guid=GUID, seq=seq, **fields).serialize())
 

@@ -12,6 +12,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+import redundancy.components.config_codec  # noqa: F401  (RedundancyConfig over DDS)
 from redundancy.rtc import TimedDoubleSeq
 
 LINGER_S = 20.0

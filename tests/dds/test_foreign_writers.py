@@ -296,7 +296,7 @@ def test_every_in_port_refuses_what_a_foreign_writer_sends(
 def test_malformed_requests_get_an_error_reply_and_the_core_serves_on(
     node: Node, writer: Writer, namespace: str, caplog: pytest.LogCaptureFixture
 ) -> None:
-    from redundancy.rtc.dds.services import LimitValueIdl, RedundantLimitIdl, RightLeftIdl
+    from redundancy.components.config_codec import LimitValueIdl, RedundantLimitIdl, RightLeftIdl
 
     service = f"{namespace}/RedundancySolutionCore/toRedundancy"
     assert isinstance(node.component, RedundancySolutionCoreComponent)
@@ -323,7 +323,7 @@ def test_malformed_requests_get_an_error_reply_and_the_core_serves_on(
     assert reply[1] == CallStatus.OK and reply[3] != 0, reply
     # named forms: an unknown axis is the core's to refuse; a name twice, an empty name, more
     # than MAX_NAMED_AXES entries are refused by the codec
-    from redundancy.rtc.dds.services import MAX_NAMED_AXES, NamedAxisIdl
+    from redundancy.components.config_codec import MAX_NAMED_AXES, NamedAxisIdl
 
     reply = call(operation="selectRedundancy", named=True, axes=[NamedAxisIdl("bogus", True)])
     assert reply[1] == CallStatus.OK and reply[3] != 0, reply

@@ -9,6 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from redundancy.components.config_codec import RedundancyConfigCodec
 from redundancy.core.types import LimitValue, RedundantAxesMask, RedundantLimit, ReturnID, RightLeft
 from redundancy.rtc import TimedDoubleSeq, UnknownOperationError
 from redundancy.rtc.dds import (
@@ -30,7 +31,7 @@ from redundancy.rtc.dds import (
 )
 from redundancy.rtc.dds.messages import from_time, to_time, value_codec
 from redundancy.rtc.dds.naming import normalize_namespace
-from redundancy.rtc.dds.services import CallStatus, JsonCodec, RedundancyConfigCodec
+from redundancy.rtc.dds.services import CallStatus, JsonCodec
 
 
 # ------------------------------------------------------------------------------ names
@@ -162,7 +163,7 @@ def test_redundancy_config_requests_round_trip(
 
 
 def test_a_received_request_names_an_operation_of_the_interface_and_a_right_left() -> None:
-    from redundancy.rtc.dds.services import RedundancyConfigRequest
+    from redundancy.components.config_codec import RedundancyConfigRequest
 
     codec = RedundancyConfigCodec()
     for name in ["execute", "service_state", "", "select_mode_x"]:  # no other method

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import redundancy.components.config_codec  # noqa: F401  (RedundancyConfig over DDS)
 from redundancy.core.types import ReturnID, RightLeft
 from redundancy.rtc import Component, Parameter, TimedDoubleSeq, register_component
 

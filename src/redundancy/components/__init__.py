@@ -6,13 +6,15 @@
 * ``Planner`` — :mod:`.planner`: plays a scenario file (:mod:`.scenario`);
 * ``Simulator`` — :mod:`.simulator`: the MuJoCo SmartPal5.
 
-``data/sample_system.yaml`` wires them as spec §5.3 does (``docs/sample-system.md``).
+:mod:`.config_codec` carries the core's ``RedundancyConfig`` service over DDS (registered on
+import). ``data/sample_system.yaml`` wires them as spec §5.3 does (``docs/sample-system.md``).
 Importing this package imports :mod:`redundancy.sim` (through :mod:`.simulator`), which sets
 ``MUJOCO_GL=egl`` unless it is already set; none of the modules imported before it imports
 ``mujoco``.
 """
 
 from redundancy.components import (
+    config_codec,
     controller,
     core_component,
     planner,
@@ -20,4 +22,4 @@ from redundancy.components import (
     trajectory,
 )
 
-__all__ = ["controller", "core_component", "planner", "simulator", "trajectory"]
+__all__ = ["config_codec", "controller", "core_component", "planner", "simulator", "trajectory"]

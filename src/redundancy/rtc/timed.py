@@ -18,13 +18,13 @@ class TimedDoubleSeq:
 
     ``tm`` is the time stamp in seconds (OpenRTM's ``sec + nsec·1e-9``, on the execution
     context's clock, simulated or real). ``data`` is a ``tuple[float, ...]`` in the port's units
-    (see the port's :class:`~redundancy.model.ports.PortLayout`): a tuple rather than a numpy
+    (the port's layout says which): a tuple rather than a numpy
     array so the value is hashable, compares exactly with ``==`` and is safe to share between
     components. Use :meth:`to_array` (or ``np.asarray(msg)``) to compute with it.
 
     The constructor accepts any sequence or 1-D array of numbers and stores Python floats; it
     does not validate the values (NaN and Inf are kept, so
-    :func:`~redundancy.model.ports.validate` can report them). Data that is not 1-D raises
+    a validator can report them). Data that is not 1-D raises
     ``ValueError``.
     """
 

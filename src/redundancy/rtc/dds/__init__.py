@@ -8,7 +8,9 @@ Importing this package registers two transports for system files:
   (``builtin_interfaces/Time stamp`` + the array), which carries it.
 
 Service ports use ``rq/<namespace>/<component>/<port>Request`` and ``rr/…Reply`` topics;
-``RedundancyConfig`` calls are typed CDR structs (:mod:`.services`). The namespace, domain and
+the sample system's ``RedundancyConfig`` calls are typed CDR structs
+(:mod:`redundancy.components.config_codec`, registered by importing
+:mod:`redundancy.components`). The namespace, domain and
 service time-out of a transport made from a system file come from the environment
 (:meth:`DdsOptions.from_env`); ``redundancy component`` sets them from its options.
 
@@ -60,7 +62,6 @@ from redundancy.rtc.dds.request_reply import DdsServiceChannel, dds_channel
 from redundancy.rtc.dds.services import (
     CallStatus,
     JsonCodec,
-    RedundancyConfigCodec,
     register_service_codec,
     service_codec,
 )
@@ -86,7 +87,6 @@ __all__ = [
     "MarshalError",
     "MultiArrayDimension",
     "MultiArrayLayout",
-    "RedundancyConfigCodec",
     "RemoteServiceError",
     "ServiceTimeout",
     "StateAnnouncer",
