@@ -29,9 +29,8 @@ from redundancy.apps.component import SYSTEM_FILE
 from redundancy.components.core_component import RedundancySolutionCoreComponent
 from redundancy.model.ports import PortLayout, port_catalog
 from redundancy.rtc import Clock, Component, ComponentState, InPort, read_system_file
-from redundancy.rtc.dds import DdsOptions, DdsTransport, build_node, execution_context
+from redundancy.rtc.dds import DdsConnector, DdsOptions, DdsTransport, build_node, execution_context
 from redundancy.rtc.dds.services import CallStatus
-from redundancy.rtc.dds.transport import DdsConnector
 from redundancy.rtc.execution import RealTimeExecutionContext
 
 from . import foreign
@@ -297,7 +296,7 @@ def test_every_in_port_refuses_what_a_foreign_writer_sends(
 def test_malformed_requests_get_an_error_reply_and_the_core_serves_on(
     node: Node, writer: Writer, namespace: str, caplog: pytest.LogCaptureFixture
 ) -> None:
-    from redundancy.rtc.dds.services import LimitValueIdl, RedundantLimitIdl, RightLeftIdl
+    from redundancy.components.config_codec import LimitValueIdl, RedundantLimitIdl, RightLeftIdl
 
     service = f"{namespace}/RedundancySolutionCore/toRedundancy"
     assert isinstance(node.component, RedundancySolutionCoreComponent)
@@ -324,7 +323,7 @@ def test_malformed_requests_get_an_error_reply_and_the_core_serves_on(
     assert reply[1] == CallStatus.OK and reply[3] != 0, reply
     # named forms: an unknown axis is the core's to refuse; a name twice, an empty name, more
     # than MAX_NAMED_AXES entries are refused by the codec
-    from redundancy.rtc.dds.services import MAX_NAMED_AXES, NamedAxisIdl
+    from redundancy.components.config_codec import MAX_NAMED_AXES, NamedAxisIdl
 
     reply = call(operation="selectRedundancy", named=True, axes=[NamedAxisIdl("bogus", True)])
     assert reply[1] == CallStatus.OK and reply[3] != 0, reply
