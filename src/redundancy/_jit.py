@@ -19,6 +19,7 @@ __all__ = ["CACHE_DIR"]
 _ROOT = Path(__file__).parent
 KERNEL_FILES = (
     "kinematics/kernels.py",
+    "kinematics/distance.py",
     "core/compiled.py",
     "core/lead.py",
     "solver/compiled.py",

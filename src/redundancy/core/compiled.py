@@ -16,10 +16,11 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from ..kinematics.distance import collision_distances, distance_rows
 from ..kinematics.kernels import assemble, forward, gather_placements
 from ..solver.compiled import solve_step_compiled
 from ..solver.differential import drive_columns, drive_step
-from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE
+from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
 
 __all__ = [
     "compiled_cycle",
@@ -128,10 +129,39 @@ def _kinematics(x_virtual, K, B):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out):  # type: ignore[no-untyped-def]
+def collision_constraints(K, B, Col, dt):  # type: ignore[no-untyped-def]
+    """The distances of the collision pairs at the configuration of ``B`` and, with avoidance
+    on, the inequality rows J_d Δx ≥ b of the pairs closer than the influence distance
+    (b = −ξ dt (d − d_safe)/(d_influence − d_safe), the velocity damper over one period).
+    Writes ``Col``'s buffers and result [min distance, closest pair, rows]; returns (rows J,
+    bounds b, row count)."""
+    (joint, local, kind, param, bound, pairs, support, world, dist, wa, wb, normal, rows, which,
+     result, sc) = Col  # fmt: skip
+    enabled, d_safe, d_infl, xi = sc[0] != 0.0, sc[1], sc[2], sc[3]
+    closest = collision_distances(
+        B[0], joint, local, kind, param, bound, pairs, d_infl, world, dist, wa, wb, normal
+    )
+    result[0] = dist[closest] if closest >= 0 else np.inf
+    result[1] = closest
+    mc = 0
+    if enabled:
+        mc = distance_rows(
+            B[1], K[9], K[10], K[11], support, pairs, dist, wa, wb, normal, d_infl, rows, which
+        )
+    result[2] = mc
+    result[3] = 0.0
+    cb = np.empty(mc)
+    for i in range(mc):
+        cb[i] = -xi * dt * (dist[which[i]] - d_safe) / (d_infl - d_safe)
+    return rows[:mc].copy(), cb, mc
+
+
+@njit(cache=True)
+def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, Col):  # type: ignore[no-untyped-def]
     """One cycle. ``K`` kinematic tables, ``B``/``C`` kinematic buffers (current configuration /
     verification), ``S`` state, ``plan`` the cycle plan, ``par`` parameters, ``out`` outputs
-    (q_ref, xyzr_out, redun_out, status). Inputs are validated port values."""
+    (q_ref, xyzr_out, redun_out, status), ``Col`` the collision tables and buffers. Inputs are
+    validated port values."""
     (
         to_si,
         vehicle_slots,
@@ -186,6 +216,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
     vs0, vs1 = vehicle_slots[0], vehicle_slots[1]
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
     _kinematics(x_virtual, K, B)
+    cJ, cb, mc = collision_constraints(K, B, Col, dt)
     x = np.empty(n)
     for i in range(n):
         x[i] = x_virtual[active[i]]
@@ -305,11 +336,12 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         drive_columns(sJ, m1, cx, cy, x[ct])
         drive_columns(tJ, m2, cx, cy, x[ct])
         drive_columns(psiJ_s, n_arms, cx, cy, x[ct])
+        drive_columns(cJ, mc, cx, cy, x[ct])
         free_s, lower_s, upper_s = free.copy(), lower.copy(), upper.copy()
         free_s[cy] = 0
         lower_s[cx] = lower_s[cy] = -np.inf
         upper_s[cx] = upper_s[cy] = np.inf
-    condition, _, _ = solve_step_compiled(
+    condition, _, _, m0 = solve_step_compiled(
         x,
         free_s,
         lower_s,
@@ -334,7 +366,11 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         lmax,
         max_iter,
         dx,
+        cJ,
+        cb,
+        mc,
     )
+    Col[14][3] = m0
     if differential:
         drive_step(x, dx, cx, cy, ct, lower, upper, True)
     if any_limit:  # verify ψ at the commanded configuration; shorten the step if needed
@@ -531,6 +567,7 @@ _C0 = _B0 + len(KINEMATIC_BUFFERS)
 _S0 = _C0 + len(KINEMATIC_BUFFERS)
 _P0 = _S0 + len(STATE)
 _R0 = _P0 + len(PLAN)
+_X0 = _R0 + len(PARAMETERS)
 
 
 @njit(cache=True)
@@ -595,14 +632,21 @@ def _unpack(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
          _f1(F, L, r + 14)),
         _f1(I, L, r + 9)[1],
     )  # fmt: skip
-    return K, B, C, S, plan, par
+    c = _X0
+    Col = (
+        _f1(I, L, c), _f3(F, L, c + 1), _f1(I, L, c + 2), _f2(F, L, c + 3), _f1(F, L, c + 4),
+        _f2(I, L, c + 5), _f2(I, L, c + 6), _f3(F, L, c + 7), _f1(F, L, c + 8),
+        _f2(F, L, c + 9), _f2(F, L, c + 10), _f2(F, L, c + 11), _f2(F, L, c + 12),
+        _f1(I, L, c + 13), _f1(F, L, c + 14), _f1(F, L, c + 15),
+    )  # fmt: skip
+    return K, B, C, S, plan, par, Col
 
 
 @njit(cache=True)
 def packed_cycle(q_port, xyzr, redun, has_redun, F, I, L, out):  # type: ignore[no-untyped-def]  # noqa: E741
     """:func:`compiled_cycle` on a :class:`~redundancy.core.workspace.Workspace`: ``out`` is
     one array holding q_ref, xyzr_out, redun_out and status, in that order."""
-    K, B, C, S, plan, par = _unpack(F, I, L)
+    K, B, C, S, plan, par, Col = _unpack(F, I, L)
     n_q = par[0][0].shape[0]
     n_x = 12 * B[3].shape[0]
     n_r = B[10].shape[0]
@@ -612,12 +656,12 @@ def packed_cycle(q_port, xyzr, redun, has_redun, F, I, L, out):  # type: ignore[
     )  # fmt: skip
     if not inputs_look_valid(q_port, xyzr, redun, B[3].shape[0], 1e-6, par[3][3], par[3][4]):
         return False
-    compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, outs)
+    compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col)
     return True
 
 
 @njit(cache=True)
 def packed_values(q_port, F, I, L, xyzr_out, redun_out):  # type: ignore[no-untyped-def]  # noqa: E741
     """:func:`values_at` on a :class:`~redundancy.core.workspace.Workspace`."""
-    K, B, C, S, _plan, par = _unpack(F, I, L)
+    K, B, C, S, _plan, par, _col = _unpack(F, I, L)
     values_at(q_port, K, B, C, S, par, xyzr_out, redun_out)

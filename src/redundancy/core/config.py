@@ -36,6 +36,13 @@ class CoreConfig:
       samples — and the cycle is solved from the latest command; otherwise from ``q_cur_in``.
       ``follow_window_s = 0`` always solves from ``q_cur_in``. ``lead_match_tolerance`` (port
       units): ``q_cur_in`` within it of the latest command is that command.
+    * ``collision_avoidance``: self-collision avoidance, a hard inequality above every task
+      (``docs/algorithms.md`` §13): for each pair of the robot's collision shapes closer than
+      ``collision_influence_distance`` [m] (0.10), the distance rate obeys the velocity damper
+      ḋ ≥ −ξ (d − d_safe)/(d_influence − d_safe), ξ = ``collision_damper_speed`` [m/s] (0.5),
+      d_safe = ``collision_safe_distance`` [m] (0.02), so the distance does not fall below
+      d_safe. The distances are computed and reported (``out.min_distance_mm``,
+      ``out.closest_pair``) also when it is off.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
@@ -55,3 +62,20 @@ class CoreConfig:
     follow_angle_tolerance: float = math.radians(0.2)
     lead_match_tolerance: float = 1e-6
     swivel_fade: tuple[float, float, float, float] = (0.02, 0.1, 0.004, 0.02)
+    collision_avoidance: bool = True
+    collision_safe_distance: float = 0.02
+    collision_influence_distance: float = 0.10
+    collision_damper_speed: float = 0.5
+
+    def __post_init__(self) -> None:
+        ds, di, xi = (
+            self.collision_safe_distance,
+            self.collision_influence_distance,
+            self.collision_damper_speed,
+        )
+        if not all(math.isfinite(v) for v in (ds, di, xi)) or not (0.0 <= ds < di and xi > 0):
+            raise ValueError(
+                "collision margins need 0 ≤ collision_safe_distance < "
+                f"collision_influence_distance and collision_damper_speed > 0, got {ds!r}, "
+                f"{di!r}, {xi!r}"
+            )

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..kinematics import Kinematics, OriginalFrame
+from ..kinematics.collision import CollisionKinematics
 from ..model import RobotDescription, load_robot
 from ..model.ports import (
     RejectionKind,
@@ -46,7 +47,7 @@ from .types import (
     ReturnID,
     RightLeft,
 )
-from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE, Workspace
+from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE, Workspace
 
 __all__ = ["CycleOutput", "RedundancySolutionCore"]
 
@@ -73,13 +74,22 @@ UNBOUNDED = 20 * math.pi  # rad: the default range of an axis the model leaves u
 class CycleOutput:
     """What one :meth:`RedundancySolutionCore.execute` cycle writes, in port units.
 
-    ``q_ref_out`` is None only when the inputs were rejected before any valid cycle."""
+    ``q_ref_out`` is None only when the inputs were rejected before any valid cycle.
+
+    Self-collision, at the configuration the cycle was solved from: ``min_distance_mm`` the
+    smallest distance of the robot's collision pairs [mm] (inf without pairs),
+    ``closest_pair`` the links of that pair, ``collision_limited`` True when the collision
+    constraint bound the step (a task — a held hand included — gave way to it;
+    ``docs/algorithms.md`` §13)."""
 
     q_ref_out: np.ndarray | None
     xyzR_out: np.ndarray | None
     redun_cur_out: np.ndarray | None
     status_out: np.ndarray
     error: str | None = None
+    min_distance_mm: float = math.inf
+    closest_pair: tuple[str, str] | None = None
+    collision_limited: bool = False
 
 
 def _smoothstep(value: float, off: float, on: float) -> float:
@@ -143,6 +153,9 @@ class RedundancySolutionCore:
         r = self.robot
         self.kinematics = Kinematics(r)
         self._check = Kinematics(r)  # verifies swivel limits at the commanded configuration
+        self.collision = CollisionKinematics(
+            r, self.kinematics.pin, self.config.collision_influence_distance
+        )  # self-collision distances at the configuration solved from
         ports = port_catalog(r)
         self._layout_q = ports.layout(CORE, "q_cur_in")
         self._layout_xyzr = ports.layout(CORE, "xyzR_in")
@@ -515,6 +528,19 @@ class RedundancySolutionCore:
             input_lower=self._input_lower,
             input_upper=self._input_upper,
         )  # fmt: skip
+        col = self.collision
+        col_arrays = (
+            *col.tables(),
+            *(getattr(col, attr) for attr in col.BUFFERS),
+            np.array([
+                float(cfg.collision_avoidance), cfg.collision_safe_distance,
+                cfg.collision_influence_distance, cfg.collision_damper_speed,
+            ]),
+        )  # fmt: skip
+        arrays.update(zip(COLLISION, col_arrays, strict=True))
+        first = len(col.tables())
+        for field, attr in zip(COLLISION[first:], col.BUFFERS, strict=False):
+            owners[field] = (col, attr)
         self._workspace = Workspace.pack(arrays)
         for field, (owner, attr) in owners.items():
             setattr(owner, attr, self._workspace.views[field])
@@ -672,7 +698,7 @@ class RedundancySolutionCore:
             xyzr, redun = self._values_at(measured)
         # the caller may edit out
         self._values = (base.copy(), out.xyzR_out.copy(), out.redun_cur_out.copy())
-        return CycleOutput(out.q_ref_out, xyzr, redun, out.status_out, None)
+        return replace(out, xyzR_out=xyzr, redun_cur_out=redun, error=None)
 
     def _values_at(self, q_port: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``xyzR_out`` and ``redun_cur_out`` of the configuration ``q_port`` (port units), on
@@ -729,7 +755,18 @@ class RedundancySolutionCore:
             return None
         self._last_q_port = q
         n_q, n_x = self.robot.n_slots, self._layout_xyzr_len
-        return CycleOutput(out[:n_q], out[n_q : n_q + n_x], out[n_q + n_x : -2], out[-2:], None)
+        d, closest, _, active = self._workspace.views["col_result"]
+        pairs = self.collision.link_pairs
+        return CycleOutput(
+            out[:n_q],
+            out[n_q : n_q + n_x],
+            out[n_q + n_x : -2],
+            out[-2:],
+            None,
+            float(d) * 1e3,
+            pairs[int(closest)] if closest >= 0 else None,
+            active > 0,
+        )
 
     def _cycle(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any) -> CycleOutput:
         cfg = self.config
@@ -745,6 +782,7 @@ class RedundancySolutionCore:
         kin = self.kinematics
         kin.update(x_virtual)
         x = x_virtual[self._active]
+        cJ, cb = self._collision_rows(kin)
 
         if self._latch[0]:
             self._held_pose[:] = kin.control_point
@@ -834,7 +872,7 @@ class RedundancySolutionCore:
         vx, vy, vt = self._vehicle
         bounds = (lower, upper)
         if self._differential:  # solve for the forward distance v in place of (Δx, Δy)
-            for J in (sJ, tJ, *(s.jacobian[None, :] for s in swivel_limits)):
+            for J in (sJ, tJ, cJ, *(s.jacobian[None, :] for s in swivel_limits)):
                 drive_columns(J, J.shape[0], vx, vy, float(x[vt]))
             free, lower, upper = free.copy(), lower.copy(), upper.copy()
             free[vy] = False
@@ -852,8 +890,11 @@ class RedundancySolutionCore:
             weights=self._weights,
             planar=(vx, vy, float(self._velocity[vx] * dt)) if vx >= 0 else None,
             swivel_limits=swivel_limits,
+            collision_J=cJ,
+            collision_b=cb,
         )
         result = solve_step(problem, cfg.damping, cfg.max_iterations)
+        self.collision.result[3] = result.collision_active
         dx = result.dx
         if self._differential:
             drive_step(x, dx, vx, vy, vt, bounds[0], bounds[1], True)
@@ -876,7 +917,34 @@ class RedundancySolutionCore:
         status = np.array([1.0 if converged else 0.0, float(result.condition)])
         xyzr_out = poses_to_port(self._layout_xyzr_out, kin.control_point)
         redun_out = from_si(self._layout_redun_out, kin.redundant)
-        return CycleOutput(q_ref, xyzr_out, redun_out, status, None)
+        col = self.collision
+        return CycleOutput(
+            q_ref,
+            xyzr_out,
+            redun_out,
+            status,
+            None,
+            col.min_distance * 1e3,
+            col.closest_pair,
+            result.collision_active > 0,
+        )
+
+    def _collision_rows(self, kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+        """The self-collision distances at the kinematics' configuration and, with avoidance
+        on, the inequality rows J_d Δx ≥ b of the pairs closer than the influence distance:
+        b = −ξ dt (d − d_safe)/(d_influence − d_safe), the velocity damper over one period."""
+        cfg = self.config
+        col = self.collision
+        col.update_pinocchio(kin.data)
+        col.result[3] = 0.0
+        if not cfg.collision_avoidance:
+            col.result[2] = 0.0  # as the compiled cycle: no rows
+            return np.zeros((0, self._n)), np.zeros(0)
+        m = col.n_rows
+        d = col.distance[col.row_pair[:m]]
+        ds, di = cfg.collision_safe_distance, cfg.collision_influence_distance
+        b = -cfg.collision_damper_speed * self.period * (d - ds) / (di - ds)
+        return col.rows[:m].copy(), b
 
     def _limit_command(self, q_port: np.ndarray, q_ref: np.ndarray, dq: np.ndarray) -> None:
         """The limits of every slot of the command ``q_ref`` (in place, port units; ``q_port``

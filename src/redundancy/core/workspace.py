@@ -39,6 +39,11 @@ PARAMETERS = (
     "weights", "max_step", "scalars", "iscalars", "slot_lower", "slot_upper", "slot_step",
     "input_lower", "input_upper",
 )  # fmt: skip
+COLLISION = (
+    "col_joint", "col_local", "col_kind", "col_param", "col_bound", "col_pairs", "col_support",
+    "col_world", "col_dist", "col_wa", "col_wb", "col_normal", "col_rows", "col_which",
+    "col_result", "col_scalars",
+)  # fmt: skip
 FIELDS = (
     KINEMATIC_TABLES
     + KINEMATIC_BUFFERS
@@ -46,6 +51,7 @@ FIELDS = (
     + STATE
     + PLAN
     + PARAMETERS
+    + COLLISION
 )
 
 

@@ -1,5 +1,6 @@
 """Model layer: robot files (URDF + virtual-model map), port layouts and units."""
 
+from .collision import CollisionGeometry, CollisionShape
 from .description import (
     ArmDescription,
     RealSlot,
@@ -17,6 +18,8 @@ from .robot_file import RobotFileError
 __all__ = [
     "DEFAULT_ROBOT",
     "ArmDescription",
+    "CollisionGeometry",
+    "CollisionShape",
     "PackageNotFoundError",
     "RealSlot",
     "RedundantAxis",

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .collision import CollisionGeometry
 from .urdf_model import AddedBase, UrdfJoint, build_model
 
 __all__ = [
@@ -168,7 +169,9 @@ class RobotDescription:
 
     ``joints`` are the moving joints of the model (the URDF's, and the base axes the robot file
     adds); ``home`` the comfortable pose (joint → m or rad; joints left out are 0); ``vehicle``
-    is ``None`` for a fixed base."""
+    is ``None`` for a fixed base; ``collision`` the self-collision shapes (in link frames) and
+    the pairs checked (:mod:`redundancy.model.collision`; empty without a ``collision``
+    section)."""
 
     name: str
     source: Path
@@ -184,6 +187,7 @@ class RobotDescription:
     real_slots: tuple[RealSlot, ...]
     redundant: tuple[RedundantAxis, ...]
     home: dict[str, float]
+    collision: CollisionGeometry = field(default_factory=lambda: CollisionGeometry((), ()))
     _by_name: dict[str, VirtualSlot] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:

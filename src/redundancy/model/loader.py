@@ -23,6 +23,15 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from .collision import (
+    CollisionGeometry,
+    CollisionShape,
+    rpy_matrix,
+    srdf_disabled_pairs,
+    urdf_collision_shapes,
+)
 from .description import (
     ArmDescription,
     RealSlot,
@@ -331,6 +340,82 @@ def _home(b: _Builder, slots: list[_Slot]) -> dict[str, float]:
     return home
 
 
+def _file_or_package(where: Locations, text: str, key: tuple[str | int, ...]) -> Path:
+    if text.startswith(PACKAGE_SCHEME):
+        try:
+            return resolve_package_uri(text)
+        except PackageNotFoundError as exc:
+            raise where.error(key, str(exc)) from None
+    path = (where.file.parent / text).resolve()
+    if not path.is_file():
+        raise where.error(key, f"no file at {path}")
+    return path
+
+
+def _shape(link: str, index: int, entry: dict[str, Any]) -> CollisionShape:
+    (kind, spec), *_ = entry.items()
+    if kind == "capsule":
+        a, b = np.array(spec["from"], dtype=float), np.array(spec["to"], dtype=float)
+        return CollisionShape.capsule(link, index, a, b, float(spec["radius"]))
+    if kind == "sphere":
+        c = np.array([float(v) for v in spec["center"]])
+        return CollisionShape.capsule(link, index, c, c, float(spec["radius"]))
+    local = np.eye(4)
+    rpy = [float(v) for v in spec.get("rpy", (0.0, 0.0, 0.0))]
+    local[:3, :3] = rpy_matrix((rpy[0], rpy[1], rpy[2]))
+    local[:3, 3] = [float(v) for v in spec.get("xyz", (0.0, 0.0, 0.0))]
+    size = [float(v) for v in spec["size"]]
+    return CollisionShape.box(link, index, (size[0], size[1], size[2]), local)
+
+
+def _collision(b: _Builder, urdf_path: Path) -> CollisionGeometry:
+    """The ``collision`` section: shapes per link, and the pairs to check (every pair of shapes
+    on two links that are neither carried by the same moving joint, nor adjacent, nor
+    disabled by the SRDF or ``disable``)."""
+    section = b.doc.get("collision")
+    if section is None:
+        return CollisionGeometry((), ())
+    here: tuple[str | int, ...] = ("collision",)
+    shapes: list[CollisionShape] = []
+    for link, entries in section.get("shapes", {}).items():
+        b.frame(str(link), (*here, "shapes", str(link)))
+        shapes += [_shape(str(link), i, e) for i, e in enumerate(entries)]
+    if section.get("urdf", False):
+        listed = {str(k) for k in section.get("shapes", {})}
+        shapes += [s for s in urdf_collision_shapes(urdf_path, listed) if s.link in b.urdf.frames]
+    disabled: set[frozenset[str]] = set()
+    if "srdf" in section:
+        srdf = _file_or_package(b.where, str(section["srdf"]), (*here, "srdf"))
+        disabled |= {frozenset(p) for p in srdf_disabled_pairs(srdf)}
+    for i, pair in enumerate(section.get("disable", [])):
+        for k, link in enumerate(pair):
+            b.frame(str(link), (*here, "disable", i, k))
+        disabled.add(frozenset(str(v) for v in pair))
+    # the moving joint of each link, and the nearest moving joint with shapes above it
+    joint_of = {s.link: (b.urdf.chain(s.link) or ("universe",))[-1] for s in shapes}
+    with_shapes = set(joint_of.values())
+
+    def parent_body(link: str) -> str:
+        chain = ("universe", *b.urdf.chain(link))
+        for joint in reversed(chain[:-1]):
+            if joint in with_shapes:
+                return joint
+        return ""
+
+    parent = {link: parent_body(link) for link in joint_of}
+    pairs: list[tuple[int, int]] = []
+    for i, si in enumerate(shapes):
+        for j in range(i + 1, len(shapes)):
+            sj = shapes[j]
+            ji, jj = joint_of[si.link], joint_of[sj.link]
+            if ji == jj or parent[si.link] == jj or parent[sj.link] == ji:
+                continue
+            if frozenset((si.link, sj.link)) in disabled:
+                continue
+            pairs.append((i, j))
+    return CollisionGeometry(tuple(shapes), tuple(pairs))
+
+
 def load_robot(spec: str | Path = DEFAULT_ROBOT) -> RobotDescription:
     """Load a robot: a shipped name (:func:`shipped_robots`; default ``smartpal5``) or the path
     of a robot file. Raises :class:`RobotFileError` (file, line, key) for a bad file."""
@@ -391,4 +476,5 @@ def load_robot(spec: str | Path = DEFAULT_ROBOT) -> RobotDescription:
         real_slots=_real_slots(b, slots, vehicle),
         redundant=tuple(redundant),
         home=_home(b, slots),
+        collision=_collision(b, urdf_path),
     )

@@ -126,6 +126,49 @@ def _two_level(
 
 
 @njit(cache=True)
+def _three_level(
+    J0: np.ndarray,
+    e0: np.ndarray,
+    J1: np.ndarray,
+    e1: np.ndarray,
+    J2: np.ndarray,
+    e2: np.ndarray,
+    thr: float,
+    lmax: float,
+) -> tuple[np.ndarray, float]:
+    """Level 0 (collision rows, non-empty) above levels 1 and 2 (see :mod:`.step`)."""
+    k = J0.shape[1]
+    P0, condition, _ = damped_pinv(J0, thr, lmax)
+    y = P0 @ e0
+    N = np.eye(k) - P0 @ J0
+    if J1.shape[0] > 0:
+        A = J1 @ N
+        P1, c1, _ = damped_pinv(A, thr, lmax)
+        y = y + N @ (P1 @ (e1 - J1 @ y))
+        N = N @ (np.eye(k) - P1 @ A)
+        condition = min(condition, c1)
+    if J2.shape[0] > 0:
+        A = J2 @ N
+        z, c2, projected = damped_solve(A, e2 - J2 @ y, thr, lmax)
+        y = y + N @ z
+        if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
+            c2 = 0.0
+        condition = min(condition, c2)
+    return y, condition
+
+
+@njit(cache=True)
+def collision_scale(cJ: np.ndarray, cb: np.ndarray, mc: int, dx: np.ndarray, s: float) -> float:
+    """The largest factor ≤ ``s`` with factor · J Δx ≥ min(b, 0) for every collision row."""
+    for i in range(mc):
+        rate = np.dot(cJ[i], dx) * s
+        bound = min(cb[i], 0.0)
+        if rate < bound - LIMIT_TOL:
+            s = max(0.0, s * bound / rate) if rate < 0 else 0.0
+    return s
+
+
+@njit(cache=True)
 def solve_step_compiled(
     x: np.ndarray,
     free_in: np.ndarray,
@@ -151,9 +194,13 @@ def solve_step_compiled(
     max_damping: float,
     max_iterations: int,
     dx: np.ndarray,
-) -> tuple[float, int, float]:
-    """One step (see :func:`redundancy.solver.solve_step`); writes Δx into ``dx``.
-    Returns (condition, iterations, velocity scale)."""
+    cJ: np.ndarray,
+    cb: np.ndarray,
+    mc: int,
+) -> tuple[float, int, float, int]:
+    """One step (see :func:`redundancy.solver.solve_step`); writes Δx into ``dx``. ``cJ``,
+    ``cb``: the first ``mc`` rows are the collision inequalities J Δx ≥ b.
+    Returns (condition, iterations, velocity scale, collision rows at level 0)."""
     n = x.shape[0]
     free = free_in.copy()
     fixed = np.zeros(n)
@@ -171,6 +218,9 @@ def solve_step_compiled(
     condition = 1.0
     iterations = 0
     dx[:] = 0.0
+    in0 = np.zeros(mc, dtype=np.bool_)
+    order0 = np.zeros(mc, dtype=np.int64)  # level-0 rows in the order they joined
+    m0 = 0
     for it in range(1, max_iterations + 1):
         iterations = it
         cols = np.flatnonzero(free)
@@ -189,7 +239,16 @@ def solve_step_compiled(
                 J1[r, c] = J1full[r, col] * scale[c]
             for r in range(m2):
                 J2[r, c] = tJ[r, col] * scale[c]
-        if k > 0:
+        if k > 0 and m0 > 0:
+            J0 = np.empty((m0, k))
+            e0 = np.empty(m0)
+            for r in range(m0):
+                row = order0[r]
+                e0[r] = cb[row] - np.dot(cJ[row], fixed)
+                for c in range(k):
+                    J0[r, c] = cJ[row, cols[c]] * scale[c]
+            y, condition = _three_level(J0, e0, J1, e1, J2, e2, threshold, max_damping)
+        elif k > 0:
             y, condition = _two_level(J1, e1, J2, e2, threshold, max_damping)
         else:
             y = np.zeros(0)
@@ -197,6 +256,15 @@ def solve_step_compiled(
         dx[:] = fixed
         for c in range(k):
             dx[cols[c]] = y[c] * scale[c]
+        violated = False  # collision rows the step would violate join level 0
+        for i in range(mc):
+            if not in0[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
+                in0[i] = True
+                order0[m0] = i
+                m0 += 1
+                violated = True
+        if violated:
+            continue
         crossed = False
         for i in range(n_sw):
             if not sw_on[i] or constrained[i]:
@@ -228,8 +296,9 @@ def solve_step_compiled(
         norm = np.hypot(dx[ix], dx[iy])
         if norm * s > planar_limit:
             s = planar_limit / norm
+    s = collision_scale(cJ, cb, mc, dx, s)
     for c in range(n):
         v = dx[c] * s
         v = min(max(v, box_lo[c]), box_hi[c])
         dx[c] = v if free_in[c] else 0.0
-    return condition, iterations, s
+    return condition, iterations, s, m0

@@ -28,6 +28,13 @@ Limits, enforced in a loop of at most ``max_iterations`` solves:
 * finally the step is clipped to the box [max(−s, min(lo − x, s)), min(s, max(hi − x, −s))]:
   a coordinate outside its range moves back at most at its velocity limit and never further out.
 
+Self-collision (``collision_J``, ``collision_b``): inequality rows J_d Δx ≥ b (one per pair
+closer than the influence distance, b the velocity damper of :mod:`redundancy.core`). They
+outrank every task: a row the step would violate joins **level 0**, solved before level 1
+(three-level priority: y₀ = J̃₀^# e₀, N₀ = I − J̃₀^# J̃₀; level 1 in N₀; level 2 in the null space
+of both), and the step is re-solved. After the velocity scaling the step is scaled down further
+if a row is still violated (the iteration budget ran out): s·J_d Δx ≥ min(b, 0).
+
 Coordinates that are not ``free`` (locked axes, the other arm when it is not controlled) get a step
 of exactly 0.
 """
@@ -69,6 +76,8 @@ class StepProblem:
     weights: np.ndarray  # (n,) > 0
     planar: tuple[int, int, float] | None = None  # (ix, iy, max planar step [m])
     swivel_limits: list[SwivelLimit] = field(default_factory=list)
+    collision_J: np.ndarray | None = None  # (mc, n): inequality rows J Δx ≥ b, above level 1
+    collision_b: np.ndarray | None = None  # (mc,)
 
 
 @dataclass
@@ -78,6 +87,7 @@ class StepResult:
     iterations: int
     locked: np.ndarray  # coordinates locked at a position limit
     scale: float  # velocity scaling applied (1 = none)
+    collision_active: int = 0  # collision rows at level 0 (the constraint bound the step)
 
 
 LIMIT_TOL = 1e-12
@@ -112,6 +122,48 @@ def _solve(
     return y, condition
 
 
+def _solve_three(
+    J0: np.ndarray,
+    e0: np.ndarray,
+    J1: np.ndarray,
+    e1: np.ndarray,
+    J2: np.ndarray,
+    e2: np.ndarray,
+    damping: Damping,
+) -> tuple[np.ndarray, float]:
+    """Three priority levels (level 0 non-empty): y₀ = J₀^# e₀, N₀ = I − J₀^# J₀; level 1 in N₀
+    (N₀₁ = N₀ (I − (J₁N₀)^# J₁N₀)); level 2 in N₀₁."""
+    k = J0.shape[1]
+    inv0 = damped_inverse(J0, damping)
+    y = inv0.pinv @ e0
+    N = np.eye(k) - inv0.pinv @ J0
+    condition = inv0.condition
+    if J1.shape[0]:
+        A = J1 @ N
+        inv1 = damped_inverse(A, damping)
+        y = y + N @ (inv1.pinv @ (e1 - J1 @ y))
+        N = N @ (np.eye(k) - inv1.pinv @ A)
+        condition = min(condition, inv1.condition)
+    if J2.shape[0]:
+        A = J2 @ N
+        inv2 = damped_inverse(A, damping)
+        y = y + N @ (inv2.pinv @ (e2 - J2 @ y))
+        projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
+        vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
+        condition = min(condition, 0.0 if vanished else inv2.condition)
+    return y, condition
+
+
+def collision_scale(J: np.ndarray, b: np.ndarray, dx: np.ndarray, s: float) -> float:
+    """The largest factor ≤ ``s`` with factor · J Δx ≥ min(b, 0) for every row (0 if none)."""
+    for i in range(J.shape[0]):
+        rate = float(J[i] @ dx) * s
+        bound = min(float(b[i]), 0.0)
+        if rate < bound - LIMIT_TOL:
+            s = max(0.0, s * bound / rate) if rate < 0 else 0.0
+    return s
+
+
 def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) -> StepResult:
     """Solve one step; see the module docstring."""
     p = problem
@@ -126,6 +178,9 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
     extra_J: list[np.ndarray] = []
     extra_e: list[float] = []
     constrained: set[int] = set()
+    cJ = p.collision_J if p.collision_J is not None else np.zeros((0, n))
+    cb = p.collision_b if p.collision_b is not None else np.zeros(0)
+    level0: list[int] = []  # collision rows at level 0
     dx = np.zeros(n)
     condition = 1.0
     iterations = 0
@@ -136,12 +191,33 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         e1 = p.strict_e if not extra_e else np.concatenate([p.strict_e, extra_e])
         e1 = e1 - J1 @ fixed
         e2 = p.task_e - p.task_J @ fixed
-        if cols.size:
+        if cols.size and level0:
+            J0 = cJ[level0]
+            e0 = cb[level0] - J0 @ fixed
+            y, condition = _solve_three(
+                J0[:, cols] * scale,
+                e0,
+                J1[:, cols] * scale,
+                e1,
+                p.task_J[:, cols] * scale,
+                e2,
+                damping,
+            )
+        elif cols.size:
             y, condition = _solve(J1[:, cols] * scale, e1, p.task_J[:, cols] * scale, e2, damping)
         else:
             y, condition = np.zeros(0), 0.0
         dx = fixed.copy()
         dx[cols] = y * scale
+        # collision rows (inequalities): the ones the step would violate join level 0
+        violated = [
+            i
+            for i in range(cb.shape[0])
+            if i not in level0 and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
+        ]
+        if violated:
+            level0 += violated
+            continue
         # swivel-angle limits (linearised): constrain the ones the step would cross
         crossed = False
         for i, lim in enumerate(p.swivel_limits):
@@ -174,7 +250,15 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         norm = float(np.hypot(dx[ix], dx[iy]))
         if norm * s > limit:
             s = limit / norm
+    s = collision_scale(cJ, cb, dx, s)
     dx *= s
     np.clip(dx, box_lo, box_hi, out=dx)
     dx[~p.free] = 0.0
-    return StepResult(dx=dx, condition=condition, iterations=iterations, locked=locked, scale=s)
+    return StepResult(
+        dx=dx,
+        condition=condition,
+        iterations=iterations,
+        locked=locked,
+        scale=s,
+        collision_active=len(level0),
+    )

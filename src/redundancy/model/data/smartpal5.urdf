@@ -11,7 +11,9 @@
   * Neck: pan/tilt (neck_j1, neck_j2) carrying the camera at the published camera mount
     (the published robot has a fixed camera there; the pan/tilt unit is ours).
   * ODV drive: four omni wheels in an X layout (not published; our choice, see docs/robot-model.md).
-  * Masses are the published placeholders; inertias are those of the visual boxes/cylinders.
+  * Masses are the published placeholders; inertias are those of the first visual boxes/cylinders.
+  * The visuals are the self-collision shapes of smartpal5.yaml (collision:): vehicle, torso and
+    gripper boxes of the fact sheet, arms of 30 mm radius (ours; the fact sheet gives none).
   * Hand frames r_hand_link / l_hand_link: Yaskawa's tool point (56 mm beyond the wrist centre, the
     *_gripper_link origin) with the project's hand-frame rule: at q = 0, x forward, z down the hand,
     y = z x x, for both arms.
@@ -206,7 +208,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0.125" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.05" length="0.25"/></geometry><material name="arm"/>
+      <geometry><cylinder radius="0.03" length="0.25"/></geometry><material name="arm"/>
     </visual>
   </link>
   <joint name="l_arm_j4_joint" type="revolute">
@@ -218,7 +220,7 @@
     <inertial><mass value="0.6"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial>
     <visual>
       <origin xyz="-0.01 0 0" rpy="0 0 0"/>
-      <geometry><sphere radius="0.055"/></geometry><material name="accent"/>
+      <geometry><sphere radius="0.033"/></geometry><material name="accent"/>
     </visual>
   </link>
   <joint name="l_arm_j5_joint" type="revolute">
@@ -233,7 +235,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.042" length="0.28"/></geometry><material name="arm"/>
+      <geometry><cylinder radius="0.03" length="0.28"/></geometry><material name="arm"/>
     </visual>
   </link>
   <joint name="l_arm_j6_joint" type="revolute">
@@ -243,7 +245,7 @@
   </joint>
   <link name="l_arm_j6_link">
     <inertial><mass value="0.4"/><inertia ixx="5e-4" iyy="5e-4" izz="5e-4" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><geometry><sphere radius="0.045"/></geometry><material name="accent"/></visual>
+    <visual><geometry><sphere radius="0.035"/></geometry><material name="accent"/></visual>
   </link>
   <joint name="l_arm_j7_joint" type="revolute">
     <parent link="l_arm_j6_link"/><child link="l_arm_j7_link"/>
@@ -316,7 +318,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0.125" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.05" length="0.25"/></geometry><material name="arm"/>
+      <geometry><cylinder radius="0.03" length="0.25"/></geometry><material name="arm"/>
     </visual>
   </link>
   <joint name="r_arm_j4_joint" type="revolute">
@@ -328,7 +330,7 @@
     <inertial><mass value="0.6"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial>
     <visual>
       <origin xyz="-0.01 0 0" rpy="0 0 0"/>
-      <geometry><sphere radius="0.055"/></geometry><material name="accent"/>
+      <geometry><sphere radius="0.033"/></geometry><material name="accent"/>
     </visual>
   </link>
   <joint name="r_arm_j5_joint" type="revolute">
@@ -343,7 +345,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.042" length="0.28"/></geometry><material name="arm"/>
+      <geometry><cylinder radius="0.03" length="0.28"/></geometry><material name="arm"/>
     </visual>
   </link>
   <joint name="r_arm_j6_joint" type="revolute">
@@ -353,7 +355,7 @@
   </joint>
   <link name="r_arm_j6_link">
     <inertial><mass value="0.4"/><inertia ixx="5e-4" iyy="5e-4" izz="5e-4" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><geometry><sphere radius="0.045"/></geometry><material name="accent"/></visual>
+    <visual><geometry><sphere radius="0.035"/></geometry><material name="accent"/></visual>
   </link>
   <joint name="r_arm_j7_joint" type="revolute">
     <parent link="r_arm_j6_link"/><child link="r_arm_j7_link"/>

@@ -105,3 +105,59 @@ real_joints:
   - {name: gripper, joints: [r_gripper_thumb_joint, l_gripper_thumb_joint], gripper: true}
   - {name: neck_j1, joints: [neck_j1_joint]}
   - {name: neck_j2, joints: [neck_j2_joint]}
+
+# Self-collision geometry (docs/robots.md, docs/algorithms.md §13), in the link frames, m; the
+# URDF's visuals are the same boxes, spheres and cylinders. Fact sheet: the vehicle shell
+# x −0.376 … 0.237, y ±0.2775, z 0.030 … 0.545 (base_link); the torso shell x −0.125 … 0.060,
+# lateral ±0.124, 0.6788 above the upper waist axis (trunk frame: x forward, y down, z left);
+# the gripper 0.087 × 0.1706 × 0.098 below gripper_link (0 … 0.1706 along the hand, 0.051
+# medial … 0.036 outward, −0.045 … 0.053 fore-aft). The arms' radii are ours (the fact sheet
+# has none): 30 mm upper arm and forearm, 33 mm elbow, 35 mm wrist — a hanging arm is then 46 mm
+# from the torso's side (the shoulders are 0.2 m off the midline). The thumbs (held at home in the model) lie
+# inside the gripper box; the neck's pan unit inside the torso's and the camera's shapes.
+collision:
+  shapes:
+    base_link:
+      - box: {size: [0.613, 0.555, 0.515], xyz: [-0.0695, 0, 0.2875]}
+    lumbar_lower_link:
+      - box: {size: [0.16, 0.25, 0.26], xyz: [0, -0.105, 0]}
+    lumbar_upper_link:
+      - box: {size: [0.185, 0.6788, 0.248], xyz: [-0.0325, -0.3394, 0]}
+    camera_link:
+      - box: {size: [0.05, 0.15, 0.05]}
+    r_arm_j1_link:
+      - sphere: {center: [0, 0, 0], radius: 0.065}
+    r_arm_j3_link:
+      - capsule: {from: [0, 0, 0.065], to: [0, 0, 0.25], radius: 0.03}
+    r_arm_j4_link:
+      - sphere: {center: [-0.01, 0, 0], radius: 0.033}
+    r_arm_j5_link:
+      - capsule: {from: [0, 0, 0], to: [0, 0, 0.28], radius: 0.03}
+    r_arm_j6_link:
+      - sphere: {center: [0, 0, 0], radius: 0.035}
+    r_gripper_link:
+      - box: {size: [0.1706, 0.087, 0.098], xyz: [0.0853, 0.0075, 0.004]}
+    l_arm_j1_link:
+      - sphere: {center: [0, 0, 0], radius: 0.065}
+    l_arm_j3_link:
+      - capsule: {from: [0, 0, 0.065], to: [0, 0, 0.25], radius: 0.03}
+    l_arm_j4_link:
+      - sphere: {center: [-0.01, 0, 0], radius: 0.033}
+    l_arm_j5_link:
+      - capsule: {from: [0, 0, 0], to: [0, 0, 0.28], radius: 0.03}
+    l_arm_j6_link:
+      - sphere: {center: [0, 0, 0], radius: 0.035}
+    l_gripper_link:
+      - box: {size: [0.087, 0.1706, 0.098], xyz: [0.0075, 0.0853, 0.004]}
+  disable:
+    # always touching: the upper arm and the forearm meet at the elbow, the forearm and the
+    # gripper at the wrist
+    - [r_arm_j3_link, r_arm_j5_link]
+    - [r_arm_j5_link, r_gripper_link]
+    - [l_arm_j3_link, l_arm_j5_link]
+    - [l_arm_j5_link, l_gripper_link]
+    # cannot meet: the torso pivots above the shell (its lowest point, 0.06 below the upper
+    # waist axis at 90° of pitch, stays 40 mm above it); the camera stays above the shell
+    - [base_link, lumbar_upper_link]
+    - [base_link, camera_link]
+    - [lumbar_lower_link, camera_link]
