@@ -138,8 +138,17 @@ STATE_HEADER: tuple[tuple[str, str], ...] = (
     ("frame_theta", "deg"),
     ("converged", "flag"),
     ("condition", "-"),
+    ("min_distance", "mm"),
+    ("closest_link_a", "-"),
+    ("closest_link_b", "-"),
+    ("collision_limited", "flag"),
 )
-"""The first fields of ``state_out`` (name, unit); the port blocks follow (:data:`STATE_BLOCKS`)."""
+"""The first fields of ``state_out`` (name, unit); the port blocks follow (:data:`STATE_BLOCKS`).
+
+``min_distance`` is the cycle's smallest self-collision distance (NaN before a cycle, inf for
+a robot without collision pairs), ``closest_link_a``/``closest_link_b`` the indices of the
+closest pair's links in ``robot.collision.links`` (−1: none), ``collision_limited`` whether
+the collision constraint bound the step."""
 
 STATE_BLOCKS = ("xyzR_out", "xyzR_in", "redun_cur_out", "redun_ref_in", "q_ref_out")
 """The port values of a cycle in ``state_out``, in this order, after :data:`STATE_HEADER`."""
@@ -450,6 +459,7 @@ class RedundancySolutionCoreComponent(Component):
             math.degrees(frame.theta),
             float(status[0]),
             float(status[1]),
+            *self._collision_fields(),
         )
         for name, source in self._state_sources:
             sample = source.latest if isinstance(source, InPort) else source.last
@@ -460,6 +470,16 @@ class RedundancySolutionCoreComponent(Component):
                 else self._state_missing[name]
             )
         self.state_out.write(TimedDoubleSeq.of_floats(now, data), now)
+
+    def _collision_fields(self) -> tuple[float, float, float, float]:
+        """min_distance [mm], the closest pair's link indices, collision_limited (0/1)."""
+        last = self.last_output
+        if last is None:
+            return (math.nan, -1.0, -1.0, 0.0)
+        links = self.core.robot.collision.links
+        pair = last.closest_pair
+        a, b = (float(links.index(pair[0])), float(links.index(pair[1]))) if pair else (-1.0, -1.0)
+        return (float(last.min_distance_mm), a, b, 1.0 if last.collision_limited else 0.0)
 
     def _bootstrap(self, q_cur: TimedDoubleSeq, redun_ref: TimedDoubleSeq | None) -> CycleOutput:
         """One start-up cycle: hold the current control points (see the module docs)."""

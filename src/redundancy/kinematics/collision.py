@@ -95,7 +95,16 @@ class CollisionKinematics:
         """The constant tables of the compiled kernels, in their argument order."""
         return (self.joint, self.local, self.kind, self.param, self.bound, self.pairs, self.support)
 
-    BUFFERS = ("world", "distance", "witness_a", "witness_b", "normal", "rows", "row_pair", "result")
+    BUFFERS = (
+        "world",
+        "distance",
+        "witness_a",
+        "witness_b",
+        "normal",
+        "rows",
+        "row_pair",
+        "result",
+    )
     """The attributes of the result buffers, in the compiled cycle's order."""
 
     def update(self, oMi: np.ndarray, J: np.ndarray) -> None:

@@ -6,9 +6,10 @@ The robot file's ``collision`` section (an extension of format 1, ``docs/robots.
   (metres): ``{capsule: {from: [x, y, z], to: [x, y, z], radius: r}}``,
   ``{sphere: {center: [x, y, z], radius: r}}``, ``{box: {size: [sx, sy, sz], xyz: [...],
   rpy: [...]}}`` (full edge lengths; ``xyz``/``rpy`` the box centre's pose, URDF convention);
-* ``urdf: true``: also the URDF's primitive ``<collision>`` elements (box, sphere, and cylinder
-  as the capsule with the cylinder's axis and length — it contains the cylinder) of every link
-  the section does not list; meshes are never read;
+* ``urdf: true`` (or a list of links): also the URDF's primitive ``<collision>`` elements (box,
+  sphere, and cylinder as the capsule with the cylinder's axis and length — it contains the
+  cylinder) of every link the section does not list (or of the links named); meshes are never
+  read (``python -m redundancy.model.collision_fit`` fits shapes to them for a robot file);
 * ``srdf``: a path (relative to the robot file) or ``package://`` URI of an SRDF whose
   ``disable_collisions`` pairs are not checked;
 * ``disable``: more pairs of links that are not checked (they always touch or cannot meet).

@@ -368,10 +368,11 @@ def _shape(link: str, index: int, entry: dict[str, Any]) -> CollisionShape:
     return CollisionShape.box(link, index, (size[0], size[1], size[2]), local)
 
 
-def _collision(b: _Builder, urdf_path: Path) -> CollisionGeometry:
+def _collision(b: _Builder, urdf_path: Path, moving: set[str]) -> CollisionGeometry:
     """The ``collision`` section: shapes per link, and the pairs to check (every pair of shapes
     on two links that are neither carried by the same moving joint, nor adjacent, nor
-    disabled by the SRDF or ``disable``)."""
+    disabled by the SRDF or ``disable``). ``moving``: the joints of the ports (the others —
+    fingers, wheels — are held at home, so the links they carry are rigid with their parent)."""
     section = b.doc.get("collision")
     if section is None:
         return CollisionGeometry((), ())
@@ -380,9 +381,18 @@ def _collision(b: _Builder, urdf_path: Path) -> CollisionGeometry:
     for link, entries in section.get("shapes", {}).items():
         b.frame(str(link), (*here, "shapes", str(link)))
         shapes += [_shape(str(link), i, e) for i, e in enumerate(entries)]
-    if section.get("urdf", False):
+    from_urdf = section.get("urdf", False)
+    if from_urdf is not False:
         listed = {str(k) for k in section.get("shapes", {})}
-        shapes += [s for s in urdf_collision_shapes(urdf_path, listed) if s.link in b.urdf.frames]
+        if isinstance(from_urdf, list):
+            for i, link in enumerate(from_urdf):
+                b.frame(str(link), (*here, "urdf", i))
+        wanted = None if from_urdf is True else {str(v) for v in from_urdf}
+        shapes += [
+            s
+            for s in urdf_collision_shapes(urdf_path, listed)
+            if s.link in b.urdf.frames and (wanted is None or s.link in wanted)
+        ]
     disabled: set[frozenset[str]] = set()
     if "srdf" in section:
         srdf = _file_or_package(b.where, str(section["srdf"]), (*here, "srdf"))
@@ -391,13 +401,16 @@ def _collision(b: _Builder, urdf_path: Path) -> CollisionGeometry:
         for k, link in enumerate(pair):
             b.frame(str(link), (*here, "disable", i, k))
         disabled.add(frozenset(str(v) for v in pair))
+
     # the moving joint of each link, and the nearest moving joint with shapes above it
-    joint_of = {s.link: (b.urdf.chain(s.link) or ("universe",))[-1] for s in shapes}
+    def chain(link: str) -> tuple[str, ...]:
+        return ("universe", *(j for j in b.urdf.chain(link) if j in moving))
+
+    joint_of = {s.link: chain(s.link)[-1] for s in shapes}
     with_shapes = set(joint_of.values())
 
     def parent_body(link: str) -> str:
-        chain = ("universe", *b.urdf.chain(link))
-        for joint in reversed(chain[:-1]):
+        for joint in reversed(chain(link)[:-1]):
             if joint in with_shapes:
                 return joint
         return ""
@@ -476,5 +489,5 @@ def load_robot(spec: str | Path = DEFAULT_ROBOT) -> RobotDescription:
         real_slots=_real_slots(b, slots, vehicle),
         redundant=tuple(redundant),
         home=_home(b, slots),
-        collision=_collision(b, urdf_path),
+        collision=_collision(b, urdf_path, {j for s in slots for j, _ in s.drives}),
     )

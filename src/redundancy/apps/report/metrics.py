@@ -32,10 +32,13 @@ cycle its planner phase starts to the cycle before the next one starts):
   previous cycle's ``q_ref_out`` (what the robot is asked to do; vehicle x, y: the norm of the
   planar speed, ranges in the odometry frame). Tolerance 1e-9 (SI) on ranges, 1e-6 relative
   on speeds.
+* ``min_distance_mm``: the smallest self-collision distance of the robot's collision pairs
+  over the phase (the core's ``state_out``; None without collision pairs).
 * ``passed``: the final window is at rest, its tracking error is within the core's
   convergence tolerance (0.1 mm, 0.01°), the held control points drifted at most 0.5 mm over
   the phase and at most the convergence tolerance in the final window, no limit violation,
-  no rejected cycle.
+  no rejected cycle, and the robot kept clear of itself: its smallest self-collision distance
+  at least the core's ``collision_safe_distance`` − 1 mm (19 mm).
 """
 
 from __future__ import annotations
@@ -83,13 +86,16 @@ class Tolerances:
     position_mm: float
     angle_deg: float
     hold_moving_mm: float = HOLD_MOVING_TOLERANCE_MM
+    min_distance_mm: float = 19.0  # the core's d_safe − 1 mm
 
     @classmethod
     def of_core(cls, config: CoreConfig | None = None) -> Tolerances:
         """The core's convergence tolerances (spec Part B: 0.1 mm, 0.01°)."""
         c = config if config is not None else CoreConfig()
         return cls(
-            position_mm=c.position_tolerance * 1e3, angle_deg=math.degrees(c.angle_tolerance)
+            position_mm=c.position_tolerance * 1e3,
+            angle_deg=math.degrees(c.angle_tolerance),
+            min_distance_mm=c.collision_safe_distance * 1e3 - 1.0,
         )
 
 
@@ -130,6 +136,7 @@ class PhaseResult:
     rest_hold_drift_deg: float | None
     rejected_cycles: int
     failures: list[str] = field(default_factory=list)
+    min_distance_mm: float | None = None
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (floats rounded to 1 nm / 1e-6 degree)."""
@@ -154,6 +161,8 @@ class RunData:
         status: ``status_out``, (N, 2).
         rejected: 1.0 where the core rejected the cycle's inputs, (N, 1).
         frame: the original frame O in the odometry frame (x [m], y [m], θ [rad]), (N, 3).
+        min_distance: the smallest self-collision distance of each cycle [mm], (N,) (empty:
+            not recorded; inf: no collision pairs).
     """
 
     time: FloatArray
@@ -167,6 +176,7 @@ class RunData:
     status: FloatArray
     rejected: FloatArray
     frame: FloatArray
+    min_distance: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
 # ------------------------------------------------------------------------------ geometry
@@ -420,11 +430,20 @@ def evaluate_phases(
             rest_hold_drift_mm=_max(drift_mm[final]),
             rest_hold_drift_deg=_max(drift_deg[final]),
             rejected_cycles=int(np.count_nonzero(data.rejected[whole, 0] > 0.5)),
+            min_distance_mm=_min_distance(data.min_distance, whole),
         )
         result.failures = _failures(result, tolerances, rest <= final.start)
         result.passed = not result.failures
         results.append(result)
     return results
+
+
+def _min_distance(values: FloatArray, whole: slice) -> float | None:
+    """The smallest finite distance of the cycles ``whole`` (None: none recorded)."""
+    if values.size == 0:
+        return None
+    finite = values[whole][np.isfinite(values[whole])]
+    return float(finite.min()) if finite.size else None
 
 
 def _failures(r: PhaseResult, tol: Tolerances, at_rest: bool) -> list[str]:
@@ -446,4 +465,8 @@ def _failures(r: PhaseResult, tol: Tolerances, at_rest: bool) -> list[str]:
         out.append(f"{r.limit_violations} limit violations on q_ref_out")
     if r.rejected_cycles:
         out.append(f"{r.rejected_cycles} cycles rejected by the core")
+    if r.min_distance_mm is not None and r.min_distance_mm < tol.min_distance_mm:
+        out.append(
+            f"self-collision distance {r.min_distance_mm:.4g} mm < {tol.min_distance_mm:g} mm"
+        )
     return out

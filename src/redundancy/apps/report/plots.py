@@ -9,6 +9,8 @@
 * ``condition_number.png`` — ``status_out[1]`` (σmin/σmax) and the converged flag;
 * ``joint_limits.png`` — every active coordinate of ``q_ref_out`` against the robot model's
   range;
+* ``min_distance.png`` — the smallest self-collision distance of every cycle (the core's
+  ``state_out``) with d_safe − 1 mm, the limit the summary checks;
 * ``vehicle_path.png`` — the vehicle's path (x, y) in the odometry frame, from above.
 
 Long runs are decimated to at most :data:`MAX_POINTS` points per line for drawing (every
@@ -191,6 +193,18 @@ def write_plots(
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(True, alpha=0.3)
     save(fig, "condition_number.png")
+
+    # ---- smallest self-collision distance
+    if data.min_distance.size and np.isfinite(data.min_distance).any():
+        fig, ax = plt.subplots(figsize=(11, 3.5), layout="constrained")
+        ax.plot(t, data.min_distance[sl], lw=0.8, label="smallest distance")
+        ax.axhline(tolerances.min_distance_mm, color="r", ls=":", lw=0.8, label="d_safe − 1 mm")
+        _shade_phases(ax, phases)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("self-collision distance [mm]")
+        ax.set_ylim(bottom=0.0)
+        ax.legend(loc="upper right", fontsize=8)
+        save(fig, "min_distance.png")
 
     # ---- joints against limits
     lower, upper, _ = robot.active_limits

@@ -141,4 +141,5 @@ class Timeline:
             status=data[:, [h["converged"], h["condition"]]].copy(),
             rejected=data[:, [h["rejected"]]].copy(),
             frame=frame,
+            min_distance=data[:, h["min_distance"]].copy(),
         )
