@@ -14,7 +14,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import dds_latency, distributed_run, fuzz_run, kinematics_update, realtime_factor
+from . import (
+    collision_cycle,
+    dds_latency,
+    distributed_run,
+    fuzz_run,
+    kinematics_update,
+    realtime_factor,
+)
 from ._timing import Call, Contender, Stats, interleaved
 from .bare_step import make_bare_step
 from .core_cycle import CoreLoop
@@ -218,6 +225,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     section = cycle_section(budget)
     print("\n".join(section), flush=True)
     lines += section
+    section = collision_cycle.section(quick=args.quick)
+    print("\n" + "\n".join(section), flush=True)
+    lines += ["", *section]
     lines += ["", *realtime_factor.section(quick=args.quick)]  # prints as it measures
     lines += ["", *dds_latency.section(quick=args.quick)]  # prints as it measures
     lines += ["", *distributed_run.section(quick=args.quick)]  # prints as it measures

@@ -4,9 +4,9 @@ Jacobian of a distance with respect to the active coordinates.
 Closed forms: segment–segment (Ericson, *Real-Time Collision Detection* §5.1.9) for
 capsule/sphere pairs; segment–box by minimising the convex piecewise-quadratic squared distance
 exactly on each interval between the parameters where the segment crosses a slab of the box;
-box–box, for separated boxes, as the smallest of the distances of the 12 edges of one box to
-the other box and of the 8 vertices of the other to the first (exact: a closest point lies on
-an edge of the first or at a vertex of the second). Penetration (distance 0 of the cores): the
+box–box as the smallest of the distances of the 12 edges of each box to the other box (exact
+for separated boxes: a closest point lies on an edge of one of them; an overlap shows as an
+edge inside the other box). Penetration (distance 0 of the cores): the
 deepest point (a golden-section search on the convex signed distance along a segment; the
 deepest vertex for two boxes) and the nearest face give a negative distance and its normal.
 
@@ -113,10 +113,12 @@ def _local_sd(a: np.ndarray, u: np.ndarray, h: np.ndarray, t: float) -> float:
 
 
 @njit(cache=True)
-def _segment_box_local(a: np.ndarray, u: np.ndarray, h: np.ndarray) -> tuple[float, float]:
+def _segment_box_local(
+    a: np.ndarray, u: np.ndarray, h: np.ndarray, ts: np.ndarray
+) -> tuple[float, float]:
     """(t, squared distance) of the point of a + t u (t ∈ [0, 1]) nearest to the box [−h, h]:
-    the exact minimum of the convex piecewise quadratic, interval by interval."""
-    ts = np.empty(8)
+    the exact minimum of the convex piecewise quadratic, interval by interval (``ts``: scratch
+    of 8)."""
     m = 0
     ts[m] = 0.0
     m += 1
@@ -173,26 +175,30 @@ def segment_box(
     wa: np.ndarray,
     wb: np.ndarray,
     n: np.ndarray,
+    scratch: np.ndarray,
 ) -> float:
     """Signed distance [m] of the segment p–q to the box (rotation ``R`` whose columns are the
     box axes, centre ``c``, half-extents ``h``), the witness ``wa`` on the segment, ``wb`` on
-    the box surface and the normal ``n`` along which moving the box increases the distance."""
-    a = np.empty(3)
-    u = np.empty(3)
+    the box surface and the normal ``n`` along which moving the box increases the distance
+    (``scratch``: 20 floats)."""
+    a = scratch[0:3]
+    u = scratch[3:6]
+    x = scratch[6:9]
+    y = scratch[9:12]
+    ts = scratch[12:20]
+    ln0 = 0.0
+    ln1 = 0.0
+    ln2 = 0.0
     for i in range(3):
         a[i] = R[0, i] * (p[0] - c[0]) + R[1, i] * (p[1] - c[1]) + R[2, i] * (p[2] - c[2])
         u[i] = R[0, i] * (q[0] - p[0]) + R[1, i] * (q[1] - p[1]) + R[2, i] * (q[2] - p[2])
-    t, sq = _segment_box_local(a, u, h)
-    x = np.empty(3)
-    y = np.empty(3)
-    ln = np.zeros(3)
+    t, sq = _segment_box_local(a, u, h, ts)
     if sq > 1e-24:
         for i in range(3):
             x[i] = a[i] + t * u[i]
             y[i] = min(max(x[i], -h[i]), h[i])
         d = math.sqrt(sq)
-        for i in range(3):
-            ln[i] = (y[i] - x[i]) / d
+        ln0, ln1, ln2 = (y[0] - x[0]) / d, (y[1] - x[1]) / d, (y[2] - x[2]) / d
     else:  # penetration: the deepest point of the segment, pushed out through its nearest face
         lo, hi = 0.0, 1.0
         if u[0] * u[0] + u[1] * u[1] + u[2] * u[2] > EPS:
@@ -227,12 +233,18 @@ def segment_box(
             y[i] = x[i]
         sgn = 1.0 if x[k] >= 0.0 else -1.0
         y[k] = sgn * h[k]
-        ln[k] = -sgn  # the box moving against its nearest face's outward normal frees the point
+        # the box moving against its nearest face's outward normal frees the point
+        if k == 0:
+            ln0 = -sgn
+        elif k == 1:
+            ln1 = -sgn
+        else:
+            ln2 = -sgn
     for i in range(3):
         wa[i] = c[i] + R[i, 0] * x[0] + R[i, 1] * x[1] + R[i, 2] * x[2]
         wb[i] = c[i] + R[i, 0] * y[0] + R[i, 1] * y[1] + R[i, 2] * y[2]
-        n[i] = R[i, 0] * ln[0] + R[i, 1] * ln[1] + R[i, 2] * ln[2]
-    return d
+        n[i] = R[i, 0] * ln0 + R[i, 1] * ln1 + R[i, 2] * ln2
+    return float(d)
 
 
 @njit(cache=True)
@@ -242,6 +254,18 @@ def _box_vertex(R: np.ndarray, c: np.ndarray, h: np.ndarray, k: int, out: np.nda
     s2 = 1.0 if k & 4 else -1.0
     for i in range(3):
         out[i] = c[i] + R[i, 0] * s0 * h[0] + R[i, 1] * s1 * h[1] + R[i, 2] * s2 * h[2]
+
+
+@njit(cache=True)
+def _point_box_rc(p: np.ndarray, R: np.ndarray, c: np.ndarray, h: np.ndarray) -> float:
+    """Distance of point ``p`` to the box (axes ``R``, centre ``c``, half-extents ``h``)."""
+    s = 0.0
+    for i in range(3):
+        x = R[0, i] * (p[0] - c[0]) + R[1, i] * (p[1] - c[1]) + R[2, i] * (p[2] - c[2])
+        v = abs(x) - h[i]
+        if v > 0.0:
+            s += v * v
+    return math.sqrt(s)
 
 
 @njit(cache=True)
@@ -255,14 +279,16 @@ def _box_box(
     wa: np.ndarray,
     wb: np.ndarray,
     n: np.ndarray,
+    scratch: np.ndarray,
 ) -> float:
-    """Signed distance of box 1 to box 2 (see the module docstring), witnesses and normal."""
+    """Signed distance of box 1 to box 2 (see the module docstring), witnesses and normal
+    (``scratch``: 35 floats)."""
     best = 1e300
-    p = np.empty(3)
-    q = np.empty(3)
-    ta = np.empty(3)
-    tb = np.empty(3)
-    tn = np.empty(3)
+    p = scratch[20:23]
+    q = scratch[23:26]
+    ta = scratch[26:29]
+    tb = scratch[29:32]
+    tn = scratch[32:35]
     # the 12 edges of box 1 against box 2: vertex pairs differing in one bit
     for k in range(8):
         for bit in (1, 2, 4):
@@ -270,22 +296,38 @@ def _box_box(
                 continue
             _box_vertex(R1, c1, h1, k, p)
             _box_vertex(R1, c1, h1, k | bit, q)
-            d = segment_box(p, q, R2, c2, h2, ta, tb, tn)
+            if best < 1e300:  # an edge whose midpoint is too far cannot be closer
+                half = 0.5 * math.sqrt((q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (q[2] - p[2]) ** 2)
+                for i in range(3):
+                    tb[i] = 0.5 * (p[i] + q[i])
+                if _point_box_rc(tb, R2, c2, h2) - half >= best:
+                    continue
+            d = segment_box(p, q, R2, c2, h2, ta, tb, tn, scratch)
             if d < best:
                 best = d
                 wa[:] = ta
                 wb[:] = tb
                 n[:] = tn
-    # the 8 vertices of box 2 against box 1
+    # the 12 edges of box 2 against box 1 (its vertices included: a plate pierced by a rod
+    # overlaps with no edge of the plate in the rod)
     for k in range(8):
-        _box_vertex(R2, c2, h2, k, p)
-        d = segment_box(p, p, R1, c1, h1, ta, tb, tn)
-        if d < best:
-            best = d
-            wa[:] = tb  # on box 1
-            wb[:] = ta  # the vertex of box 2
+        for bit in (1, 2, 4):
+            if k & bit:
+                continue
+            _box_vertex(R2, c2, h2, k, p)
+            _box_vertex(R2, c2, h2, k | bit, q)
+            half = 0.5 * math.sqrt((q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (q[2] - p[2]) ** 2)
             for i in range(3):
-                n[i] = -tn[i]  # moving box 2 (its vertex) against box 1's normal frees it
+                tb[i] = 0.5 * (p[i] + q[i])
+            if _point_box_rc(tb, R1, c1, h1) - half >= best:
+                continue
+            d = segment_box(p, q, R1, c1, h1, ta, tb, tn, scratch)
+            if d < best:
+                best = d
+                wa[:] = tb  # on box 1
+                wb[:] = ta  # on the edge of box 2
+                for i in range(3):
+                    n[i] = -tn[i]  # moving box 2 against box 1's normal frees it
     return best
 
 
@@ -300,15 +342,17 @@ def pair_distance(
     wa: np.ndarray,
     wb: np.ndarray,
     n: np.ndarray,
+    scratch: np.ndarray,
 ) -> float:
     """Signed distance [m] of shape A (``kind_a``, world pose ``Wa`` 4 × 4, parameters ``pa``:
     capsule [half-length, radius, 0], box [hx, hy, hz]) to shape B; witness points ``wa``,
-    ``wb`` on the cores and the unit normal ``n`` (moving B along n increases d)."""
+    ``wb`` on the cores and the unit normal ``n`` (moving B along n increases d); ``scratch``:
+    at least 47 floats."""
     if kind_a == KIND_CAPSULE and kind_b == KIND_CAPSULE:
-        a0 = np.empty(3)
-        a1 = np.empty(3)
-        b0 = np.empty(3)
-        b1 = np.empty(3)
+        a0 = scratch[35:38]
+        a1 = scratch[38:41]
+        b0 = scratch[41:44]
+        b1 = scratch[44:47]
         for i in range(3):
             a0[i] = Wa[i, 3] - pa[0] * Wa[i, 2]
             a1[i] = Wa[i, 3] + pa[0] * Wa[i, 2]
@@ -330,15 +374,15 @@ def pair_distance(
                     n[i] /= m
         return float(dist - pa[1] - pb[1])
     if kind_a == KIND_BOX and kind_b == KIND_BOX:
-        return _box_box(Wa[:3, :3], Wa[:3, 3], pa, Wb[:3, :3], Wb[:3, 3], pb, wa, wb, n)
+        return _box_box(Wa[:3, :3], Wa[:3, 3], pa, Wb[:3, :3], Wb[:3, 3], pb, wa, wb, n, scratch)
     swap = kind_a == KIND_BOX  # a box and a capsule: the capsule first
     Wc, pc, Wx, px = (Wb, pb, Wa, pa) if swap else (Wa, pa, Wb, pb)
-    s0 = np.empty(3)
-    s1 = np.empty(3)
+    s0 = scratch[35:38]
+    s1 = scratch[38:41]
     for i in range(3):
         s0[i] = Wc[i, 3] - pc[0] * Wc[i, 2]
         s1[i] = Wc[i, 3] + pc[0] * Wc[i, 2]
-    d = segment_box(s0, s1, Wx[:3, :3], Wx[:3, 3], px, wa, wb, n) - float(pc[1])
+    d = segment_box(s0, s1, Wx[:3, :3], Wx[:3, 3], px, wa, wb, n, scratch) - float(pc[1])
     if swap:  # A is the box: exchange the witnesses, and B (the capsule) moves the other way
         for i in range(3):
             t = wa[i]
@@ -358,6 +402,47 @@ def _point_box(p: np.ndarray, W: np.ndarray, h: np.ndarray) -> float:
         if v > 0.0:
             s += v * v
     return math.sqrt(s)
+
+
+@njit(cache=True)
+def _box_gap(Wa: np.ndarray, ha: np.ndarray, Wb: np.ndarray, hb: np.ndarray) -> float:
+    """A lower bound of the distance of two boxes: their largest gap along the 6 face normals
+    (a separating-axis bound)."""
+    dx = Wb[0, 3] - Wa[0, 3]
+    dy = Wb[1, 3] - Wa[1, 3]
+    dz = Wb[2, 3] - Wa[2, 3]
+    gap = -1e300
+    for side in range(2):
+        W1, h1, W2, h2 = (Wa, ha, Wb, hb) if side == 0 else (Wb, hb, Wa, ha)
+        for k in range(3):
+            a0, a1, a2 = W1[0, k], W1[1, k], W1[2, k]
+            r2 = 0.0
+            for j in range(3):
+                r2 += h2[j] * abs(a0 * W2[0, j] + a1 * W2[1, j] + a2 * W2[2, j])
+            g = abs(a0 * dx + a1 * dy + a2 * dz) - h1[k] - r2
+            if g > gap:
+                gap = g
+    return gap
+
+
+@njit(cache=True)
+def _lower_bound(
+    kind_a: int, Wa: np.ndarray, pa: np.ndarray, ra: float,
+    kind_b: int, Wb: np.ndarray, pb: np.ndarray, rb: float,
+) -> float:  # fmt: skip
+    """A cheap lower bound of a pair's distance: bounding spheres, a sphere against a box, the
+    face-normal gaps of two boxes."""
+    dx = Wa[0, 3] - Wb[0, 3]
+    dy = Wa[1, 3] - Wb[1, 3]
+    dz = Wa[2, 3] - Wb[2, 3]
+    lb = math.sqrt(dx * dx + dy * dy + dz * dz) - ra - rb
+    if kind_a == KIND_BOX and kind_b == KIND_BOX:
+        return max(lb, _box_gap(Wa, pa, Wb, pb))
+    if kind_b == KIND_BOX:
+        lb = max(lb, _point_box(Wa[:3, 3], Wb, pb) - ra)
+    if kind_a == KIND_BOX:
+        lb = max(lb, _point_box(Wb[:3, 3], Wa, pa) - rb)
+    return lb
 
 
 @njit(cache=True)
@@ -396,26 +481,58 @@ def collision_distances(
             world[s, r, 3] += M[r, 3]
         world[s, 3, 0] = world[s, 3, 1] = world[s, 3, 2] = 0.0
         world[s, 3, 3] = 1.0
+    npairs = pairs.shape[0]
+    scratch = np.empty(48)
+    # pass 1: bounding-sphere bounds (contiguous centres, no views); the pair of the smallest
+    # is computed exactly first, so that "best" is small early
+    centre = np.empty((ns, 3))
+    for s in range(ns):
+        centre[s, 0], centre[s, 1], centre[s, 2] = world[s, 0, 3], world[s, 1, 3], world[s, 2, 3]
+    first = -1
+    low = 1e300
+    for k in range(npairs):
+        a, b = pairs[k, 0], pairs[k, 1]
+        dx = centre[a, 0] - centre[b, 0]
+        dy = centre[a, 1] - centre[b, 1]
+        dz = centre[a, 2] - centre[b, 2]
+        lb = math.sqrt(dx * dx + dy * dy + dz * dz) - bound[a] - bound[b]
+        dist[k] = lb
+        if lb < low:
+            low = lb
+            first = k
     best = 1e300
     arg = -1
-    centre = np.empty(3)
-    for k in range(pairs.shape[0]):
-        a, b = pairs[k, 0], pairs[k, 1]
-        Wa, Wb = world[a], world[b]
-        dx = Wa[0, 3] - Wb[0, 3]
-        dy = Wa[1, 3] - Wb[1, 3]
-        dz = Wa[2, 3] - Wb[2, 3]
-        lb = math.sqrt(dx * dx + dy * dy + dz * dz) - bound[a] - bound[b]
-        if kind[b] == KIND_BOX:
-            centre[:] = Wa[:3, 3]
-            lb = max(lb, _point_box(centre, Wb, param[b]) - bound[a])
-        if kind[a] == KIND_BOX:
-            centre[:] = Wb[:3, 3]
-            lb = max(lb, _point_box(centre, Wa, param[a]) - bound[b])
-        if lb >= influence and lb >= best:
-            dist[k] = lb
+    if first >= 0:
+        a, b = pairs[first, 0], pairs[first, 1]
+        best = pair_distance(
+            kind[a], world[a], param[a], kind[b], world[b], param[b],
+            wa[first], wb[first], normal[first], scratch,
+        )  # fmt: skip
+        dist[first] = best
+        arg = first
+    # pass 2: the other pairs whose bound is below the influence distance or the best so far:
+    # a sharper bound for boxes, then the exact distance if still needed
+    for k in range(npairs):
+        if k == first:
             continue
-        d = pair_distance(kind[a], Wa, param[a], kind[b], Wb, param[b], wa[k], wb[k], normal[k])
+        lb = dist[k]
+        if lb >= influence and lb >= best:
+            continue  # dist[k] keeps the bound (≥ influence)
+        a, b = pairs[k, 0], pairs[k, 1]
+        if kind[a] == KIND_BOX or kind[b] == KIND_BOX:
+            lb = max(
+                lb,
+                _lower_bound(
+                    kind[a], world[a], param[a], bound[a], kind[b], world[b], param[b], bound[b]
+                ),
+            )
+            if lb >= influence and lb >= best:
+                dist[k] = lb
+                continue
+        d = pair_distance(
+            kind[a], world[a], param[a], kind[b], world[b], param[b], wa[k], wb[k], normal[k],
+            scratch,
+        )  # fmt: skip
         dist[k] = d
         if d < best:
             best = d

@@ -1,0 +1,190 @@
+"""Issue 10: the cost of self-collision avoidance, in one run.
+
+``python -m benchmarks.collision_cycle [--quick]``. SmartPal5 in closed loop, interleaved:
+
+* **cycle, avoidance on** — ``execute`` with ``CoreConfig()`` (the default: every pair's
+  distance, the rows of the pairs closer than 0.10 m, the level-0 inequality);
+* **cycle, avoidance off** — the same cycle with ``collision_avoidance=False`` (the distances
+  are still computed for ``out.min_distance_mm``; no rows, no constraint);
+* **bare DLS 12×18** — the yardstick of issue 3 (:mod:`.bare_step`).
+
+Two scenes: ``dual-cp`` (issue 3's: both hands on slow circles — the upper arms stay within
+the influence distance of the torso, so rows are built, rarely binding) and ``hands-together``
+(both hands sent to the point between them and circling there: the constraint binds every
+cycle, level 0 is solved). Next to them, the distance kernel alone
+(:func:`redundancy.kinematics.distance.collision_distances` over SmartPal5's 98 pairs) against
+Pinocchio + coal (``pin.computeDistances`` on a ``GeometryModel`` of the same capsules, spheres
+and boxes) at the same configuration.
+
+Goals: cycle with avoidance ≤ 1.3 × the bare step, and ≤ 1.25 × the cycle without avoidance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+import pinocchio as pin
+
+import redundancy as rd
+from redundancy.kinematics import Kinematics
+from redundancy.kinematics.collision import CollisionKinematics
+from redundancy.kinematics.distance import collision_distances
+from redundancy.model.collision import CAPSULE
+
+from ._timing import Call, interleaved, time_calls
+from .bare_step import make_bare_step
+
+IDENTITY24 = np.tile(np.r_[0.0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1], 2)
+PERIOD = 0.01
+
+
+class Loop:
+    """The core in closed loop chasing precomputed targets; :meth:`step` is one cycle."""
+
+    def __init__(self, avoid: bool, together: bool, cycles: int = 400) -> None:
+        robot = rd.load_robot()
+        self.core = rd.RedundancySolutionCore(
+            PERIOD, robot=robot, config=rd.CoreConfig(collision_avoidance=avoid)
+        )
+        self.q = robot.home_port()
+        start = np.asarray(
+            rd.RedundancySolutionCore(PERIOD, robot=robot).execute(self.q, IDENTITY24).xyzR_out,
+            dtype=float,
+        )
+        self.core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
+        mid = 0.5 * (start[0:3] + start[12:15])
+        self.targets = []
+        for k in range(cycles):
+            t = start.copy()
+            a = 2 * math.pi * k / cycles
+            if together:
+                t[0:3] = mid + np.array([0.0, 30 * math.cos(a), 30 * math.sin(a)])
+                t[12:15] = mid + np.array([0.0, -30 * math.cos(a), 30 * math.sin(a)])
+            else:
+                t[1] += 30 * math.cos(a) - 30
+                t[2] += 30 * math.sin(a)
+                t[13] -= 30 * math.cos(a) - 30
+                t[14] += 30 * math.sin(a)
+            self.targets.append(t)
+        self.k = 0
+        self.limited = 0
+        self.min_mm = math.inf
+
+    def step(self) -> None:
+        out = self.core.execute(self.q, self.targets[self.k % len(self.targets)])
+        self.q = out.q_ref_out  # type: ignore[assignment]
+        self.k += 1
+        self._out = out
+
+    def record(self) -> None:
+        self.limited += int(self._out.collision_limited)
+        self.min_mm = min(self.min_mm, self._out.min_distance_mm)
+
+
+def coal_model(
+    robot: rd.RobotDescription, kin: Kinematics
+) -> tuple[pin.GeometryModel, pin.GeometryData]:
+    """A Pinocchio ``GeometryModel`` of the robot's collision shapes (coal primitives) with its
+    pairs, on the kinematics' (reduced) model."""
+    import coal
+
+    model = kin.model
+    geom = pin.GeometryModel()
+    for shape in robot.collision.shapes:
+        frame = model.frames[model.getFrameId(shape.link)]
+        placement = frame.placement * pin.SE3(shape.local)
+        if shape.kind == CAPSULE:
+            g = (
+                coal.Capsule(shape.radius, 2 * shape.half_length)
+                if shape.half_length > 0
+                else coal.Sphere(shape.radius)
+            )
+        else:
+            g = coal.Box(*(2 * np.asarray(shape.half_extents)))
+        geom.addGeometryObject(
+            pin.GeometryObject(
+                shape.name, frame.parentJoint, model.getFrameId(shape.link), placement, g
+            )
+        )
+    for a, b in robot.collision.pairs:
+        geom.addCollisionPair(pin.CollisionPair(a, b))
+    return geom, pin.GeometryData(geom)
+
+
+def section(quick: bool = False) -> list[str]:
+    rounds, block, warmup = (10, 20, 100) if quick else (40, 50, 300)
+    lines = ["## Issue 10 — self-collision avoidance (SmartPal5)", ""]
+    lines += [
+        "| scene | cycle, avoidance on µs | cycle, avoidance off µs | bare DLS 12×18 µs | "
+        "on / bare (goal ≤ 1.3) | on / off (goal ≤ 1.25) | cycles the constraint bound | "
+        "smallest distance mm |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for scene in ("dual-cp", "hands-together"):
+        together = scene == "hands-together"
+        on, off = Loop(True, together), Loop(False, together)
+        stats = interleaved(
+            {"on": on, "off": off, "bare": Call(make_bare_step())}, rounds, block, warmup
+        )
+        a, b, c = stats["on"].median_us, stats["off"].median_us, stats["bare"].median_us
+        lines.append(
+            f"| {scene} | {a:.1f} ({stats['on'].p90_us:.1f}) | {b:.1f} ({stats['off'].p90_us:.1f}) "
+            f"| {c:.1f} | {a / c:.2f}× {'met' if a / c <= 1.3 else 'not met'} "
+            f"| {a / b:.2f}× {'met' if a / b <= 1.25 else 'not met'} | {on.limited} of {on.k} "
+            f"| {on.min_mm:.1f} |"
+        )
+    # the distance kernel against coal through Pinocchio
+    robot = rd.load_robot()
+    kin = Kinematics(robot)
+    col = CollisionKinematics(robot, kin.pin, 0.10)
+    q = robot.home_port() * robot.to_si
+    kin.update(q)
+    oMi = np.stack([M.homogeneous for M in kin.data.oMi])
+    args = (
+        oMi, col.joint, col.local, col.kind, col.param, col.bound, col.pairs, col.influence,
+        col.world, col.distance, col.witness_a, col.witness_b, col.normal,
+    )  # fmt: skip
+
+    def ours() -> None:
+        collision_distances(*args)
+
+    repeat = 2000 if quick else 20000
+    t_ours = time_calls(ours, repeat, 200)
+    col.update(oMi, np.asarray(kin.data.J))
+    line = f"| kernel (ours), {len(robot.collision.pairs)} pairs | {t_ours.median_us:.2f} |"
+    try:
+        geom, gdata = coal_model(robot, kin)
+        qpin = kin.configuration(q)
+
+        def coal_all() -> None:
+            pin.computeDistances(kin.model, kin.data, geom, gdata, qpin)
+
+        t_coal = time_calls(coal_all, repeat // 4, 50)
+        coal_call = pin.computeDistances
+        coal_call(kin.model, kin.data, geom, gdata, qpin)
+        theirs = np.array([r.min_distance for r in gdata.distanceResults])
+        exact = col.distance < col.influence
+        worst = float(np.max(np.abs(theirs[exact] - col.distance[exact]))) if exact.any() else 0.0
+        coal_line = (
+            f"| `pin.computeDistances` (coal), same shapes and pairs | {t_coal.median_us:.2f} |"
+        )
+        agree = f"Agreement on the pairs closer than 0.10 m: {worst * 1e6:.2f} µm."
+    except ImportError:  # pragma: no cover
+        coal_line, agree = "| coal | n/a |", "coal is not installed."
+    lines += ["", "| distances at home | median µs |", "|---|---|", line, coal_line, "", agree]
+    lines += ["", "mink's `CollisionAvoidanceLimit` on this scene: not measured (see docs)."]
+    return lines
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    print("\n".join(section(args.quick)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
