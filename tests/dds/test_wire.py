@@ -9,9 +9,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from redundancy.components.config_codec import RedundancyConfigCodec
 from redundancy.core.types import LimitValue, RedundantAxesMask, RedundantLimit, ReturnID, RightLeft
-from redundancy.model.ports import TimedDoubleSeq
-from redundancy.rtc import UnknownOperationError
+from redundancy.rtc import TimedDoubleSeq, UnknownOperationError
 from redundancy.rtc.dds import (
     FLOAT64_MULTI_ARRAY,
     SHIPPED_CONFIG,
@@ -31,7 +31,7 @@ from redundancy.rtc.dds import (
 )
 from redundancy.rtc.dds.messages import from_time, to_time, value_codec
 from redundancy.rtc.dds.naming import normalize_namespace
-from redundancy.rtc.dds.services import CallStatus, JsonCodec, RedundancyConfigCodec
+from redundancy.rtc.dds.services import CallStatus, JsonCodec
 
 
 # ------------------------------------------------------------------------------ names
@@ -163,7 +163,7 @@ def test_redundancy_config_requests_round_trip(
 
 
 def test_a_received_request_names_an_operation_of_the_interface_and_a_right_left() -> None:
-    from redundancy.rtc.dds.services import RedundancyConfigRequest
+    from redundancy.components.config_codec import RedundancyConfigRequest
 
     codec = RedundancyConfigCodec()
     for name in ["execute", "service_state", "", "select_mode_x"]:  # no other method
@@ -196,7 +196,9 @@ def test_keyword_arguments_and_replies() -> None:
         ("selectMode", (0.5, 0, False), "integer"),
         ("selectMode", (0, 0, 1), "boolean"),
         ("selectMode", (0, 0), "misses"),
-        ("selectRedundancy", ({"rightElbow": True},), "RedundantAxesMask"),
+        ("selectRedundancy", (["rightElbow"],), "RedundantAxesMask"),
+        ("selectRedundancy", ({"rightElbow": "yes"},), "boolean"),
+        ("setRedundantAxesLimit", ({"torso_lift": 5.0},), "lower, upper"),
         ("setControlPointOffset", (0, np.eye(4)), "3×4"),
         ("setRedundantAxesLimit", ("wide",), "RedundantLimit"),
         ("resetOriginalFrame", (1,), "takes 0"),
@@ -226,7 +228,7 @@ def test_the_request_is_positionally_a_ros2_service_request() -> None:
     docs/dds.md (rmw_cyclonedds' header ``uint64 guid, int64 seq`` first, an IDL enum as a
     ``uint32``, the ``HgMatrix`` as ``float64[12]``, snake_case names), so a ROS 2 client built
     from that ``.srv`` file would interoperate."""
-    from .ros2_types import Limit, Limits, Mask, RosRequest
+    from .ros2_types import Limit, Limits, Mask, NamedAxis, RosRequest
 
     codec = RedundancyConfigCodec()
     ours = codec.encode_request(2**63 + 5, 9, "setControlPointOffset", (1, OFFSET), {})
@@ -248,3 +250,38 @@ def test_the_request_is_positionally_a_ros2_service_request() -> None:
         1, 2, "setRedundantAxesLimit", 0, 0, False, Mask(), [0.0] * 12, Limits(*values)
     )
     assert limits.serialize() == ros.serialize()
+    named = codec.encode_request(
+        3, 4, "setRedundantAxesLimit", ({"torso_lift": (0.0, 350.0), "base_x": (-1e3, 1e3)},), {}
+    )
+    ros = RosRequest(
+        3,
+        4,
+        "setRedundantAxesLimit",
+        0,
+        0,
+        False,
+        Mask(),
+        [0.0] * 12,
+        Limits(),
+        True,
+        [
+            NamedAxis("torso_lift", False, Limit(350.0, 0.0)),
+            NamedAxis("base_x", False, Limit(1e3, -1e3)),
+        ],
+    )
+    assert named.serialize() == ros.serialize()
+    mask = codec.encode_request(5, 6, "selectRedundancy", ({"torso_lift": True},), {})
+    ros = RosRequest(
+        5,
+        6,
+        "selectRedundancy",
+        0,
+        0,
+        False,
+        Mask(),
+        [0.0] * 12,
+        Limits(),
+        True,
+        [NamedAxis("torso_lift", True)],
+    )
+    assert mask.serialize() == ros.serialize()

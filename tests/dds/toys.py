@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from typing import Any
 
+import redundancy.components.config_codec  # noqa: F401  (RedundancyConfig over DDS)
 from redundancy.core.types import ReturnID, RightLeft
-from redundancy.model.ports import TimedDoubleSeq
-from redundancy.rtc import Component, Parameter, register_component
+from redundancy.rtc import Component, Parameter, TimedDoubleSeq, register_component
 
 
 class RecordingConfig:

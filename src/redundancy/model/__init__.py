@@ -34,7 +34,7 @@ __all__ = [
     "shipped_robots",
 ]
 
-# Data ports: TimedDoubleSeq, port layouts by (component, port), unit conversion, validation.
+# Data ports: port layouts by (component, port), unit conversion, validation.
 from .ports import (
     ROTATION_TOLERANCE,
     Component,
@@ -44,7 +44,6 @@ from .ports import (
     PoseBlock,
     Rejection,
     RejectionKind,
-    TimedDoubleSeq,
     Unit,
     build_port_catalog,
     final_target_to_pose,
@@ -71,7 +70,6 @@ __all__ += [
     "PoseBlock",
     "Rejection",
     "RejectionKind",
-    "TimedDoubleSeq",
     "Unit",
     "build_port_catalog",
     "final_target_to_pose",
