@@ -328,3 +328,65 @@ def test_both_implementations_agree_under_the_constraint() -> None:
     assert any(a.limited)
     assert np.abs(np.array(a.q) - np.array(b.q)).max() < 1e-7
     assert np.abs(np.array(a.min_mm) - np.array(b.min_mm)).max() < 1e-6
+
+
+def test_a_held_hand_gives_way_to_the_collision() -> None:
+    """A held hand against a collision: the collision wins and the status says so.
+
+    SmartPal5's left gripper is driven (without avoidance) into the vehicle's margin; then a
+    core with avoidance moves the right arm (mode 0, RIGHT, HOLD of the left hand) with the body
+    locked, so only the left arm can free its gripper — and it can only by moving the held hand
+    itself (its 7 joints, less the 6 of the hold, cannot move the gripper's shape). Level 0
+    outranks the hold: the distance grows back to d_safe, the held hand drifts off its pose,
+    ``collision_limited`` and ``status_out[0] = 0`` (the held hand is not where it should be)
+    say so. Without avoidance the same run stays inside the margin with the hand held."""
+    robot = _robot("smartpal5")
+    off = rd.CoreConfig(collision_avoidance=False)
+    free = rd.RedundancySolutionCore(DT, robot=robot, config=off)
+    first = free.execute(robot.home_port(), IDENTITY24)
+    loop = ClosedLoop(free, robot.home_port())
+    assert free.select_mode(0, LEFT, True).ok
+    assert free.select_redundancy({"left_elbow": True}).ok  # the left arm alone
+    start = np.asarray(first.xyzR_out, dtype=float)
+    centre = _shape_centre(free, "base_link")
+    goal = start.copy()
+    goal[12:15] = (start[12] + 0.6 * (centre[0] - start[12]), start[13], centre[2])
+    out = first
+    for k in range(400):
+        out = loop.step(start + quintic((k + 1) / 250) * (goal - start), None)
+    assert out.min_distance_mm < SAFE_MM - MARGIN_MM, out.min_distance_mm
+    assert out.closest_pair is not None and "l_gripper_link" in out.closest_pair
+    inside, kept = loop.q.copy(), np.asarray(out.xyzR_out, dtype=float)
+
+    def hold(avoid: bool) -> Run:
+        config = rd.CoreConfig(collision_avoidance=avoid)
+        core = rd.RedundancySolutionCore(DT, robot=robot, config=config)
+        held = ClosedLoop(core, inside)
+        assert core.select_mode(0, RIGHT, True).ok  # the right arm moves, the left hand held
+        assert core.select_redundancy(ARM_ONLY).ok  # the body locked
+        record = Run()
+        for _ in range(200):
+            o = held.step(kept, None)
+            record.min_mm.append(o.min_distance_mm)
+            record.limited.append(o.collision_limited)
+            record.xyzr.append(np.asarray(o.xyzR_out))
+            record.status.append(np.asarray(o.status_out))
+        return record
+
+    on, without = hold(True), hold(False)
+    # the collision wins: back to d_safe, never closer than at the start
+    assert min(on.min_mm) >= on.min_mm[0] - 1e-6
+    assert on.min_mm[-1] >= SAFE_MM - MARGIN_MM, on.min_mm[-1]
+    assert all(m >= SAFE_MM - MARGIN_MM for m in on.min_mm[50:]), min(on.min_mm[50:])
+    # ... and the held hand gives way (the right hand, free, stays)
+    drift = [pose_error(x[12:24], kept[12:24])[0] for x in on.xyzr]
+    assert drift[-1] > 1.0, drift[-1]
+    assert max(pose_error(x[:12], kept[:12])[0] for x in on.xyzr) <= 0.5
+    # the output says so: the constraint bound, the held hand is off its pose (not converged)
+    assert all(on.limited[:50])
+    assert all(s[0] == 0.0 for s in on.status[10:]), [s[0] for s in on.status]
+    # without avoidance the hand is held inside the margin: the same run collides
+    assert max(without.min_mm) < SAFE_MM - MARGIN_MM, max(without.min_mm)
+    assert not any(without.limited)
+    assert max(pose_error(x[12:24], kept[12:24])[0] for x in without.xyzr) <= 0.1
+    assert all(s[0] == 1.0 for s in without.status[10:])
