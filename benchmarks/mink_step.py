@@ -30,13 +30,18 @@ from redundancy.model import RobotDescription
 
 from .scenarios import PERIOD, Motion, waist_drives
 
-__all__ = ["DAMPING", "MinkLoop", "build_mujoco_model"]
+__all__ = ["DAMPING", "MinkLoop", "build_mujoco_model", "build_mujoco_spec"]
 
 DAMPING = 1e-6
 
 
 def build_mujoco_model(robot: RobotDescription) -> Any:
     """The reduced MuJoCo model of ``robot``'s URDF with the waist coupling as an equality."""
+    return build_mujoco_spec(robot).compile()
+
+
+def build_mujoco_spec(robot: RobotDescription) -> Any:
+    """The ``MjSpec`` of :func:`build_mujoco_model` (not compiled: geoms can be added)."""
     import mujoco
 
     driven = {joint for slot in robot.slots if slot.kind.is_active for joint, _ in slot.drives}
@@ -55,7 +60,7 @@ def build_mujoco_model(robot: RobotDescription) -> Any:
     data = np.zeros(len(eq.data))
     data[1] = c_u / c_l
     eq.data = data
-    return spec.compile()
+    return spec
 
 
 class MinkLoop:
