@@ -1,7 +1,8 @@
 """The viewer on robots other than SmartPal5, in a real browser (Debian's chromium through
 Playwright): TIAGo++ with its URDF meshes (STL, placed on the base the robot file adds), the core
 alone in closed loop (``redundancy view --robot tiago_dual --core-only``). The panel's redundant
-axes are TIAGo++'s, the robot's meshes cover the page, and the control points follow the motion."""
+axes are TIAGo++'s, the robot's meshes cover the page, the closest pair is shown and the panel's
+"Collision shapes" box draws the self-collision shapes."""
 
 from __future__ import annotations
 
@@ -73,3 +74,13 @@ def test_tiago_dual_is_drawn_with_its_meshes_and_its_axes(viewer: Viewer, page: 
     changed = np.any(np.abs(with_robot - without_robot) > 30.0, axis=-1)
     changed[:, int(WIDTH * 0.68) :] = False  # ignore the panel
     assert changed.sum() > 5_000, "the robot's meshes cover too few pixels of the page"
+    # the closest pair is drawn; ticking "Collision shapes" shows the robot file's shapes
+    assert scene.closest is not None and scene.closest_segment.visible
+    assert readout(page, "Closest pair").endswith("mm")
+    page.get_by_label("Collision shapes", exact=True).check()
+    wait_until(lambda: scene.collision_root.visible, what="the shapes to be shown")
+    time.sleep(0.8)
+    with_shapes = image(page.screenshot())
+    changed = np.any(np.abs(with_shapes - with_robot) > 30.0, axis=-1)
+    changed[:, int(WIDTH * 0.68) :] = False
+    assert changed.sum() > 2_000, "the collision shapes cover too few pixels"

@@ -149,6 +149,13 @@ class OperatorPanel:
             self.condition = gui.add_text("Condition σmin/σmax", "–", disabled=True)
             self.core_state = gui.add_text("Core state", "–", disabled=True)
             self.problems = gui.add_text("Problems", "none", disabled=True)
+            self.closest = gui.add_text(
+                "Closest pair", "–", disabled=True,
+                hint="the two links of the robot closest to each other and their distance",
+            )  # fmt: skip
+            self.show_shapes = gui.add_checkbox(
+                "Collision shapes", False, hint="show the self-collision shapes of the robot file"
+            )
             empty = np.zeros(1)
             self.plot = gui.add_uplot(
                 data=(empty, empty, empty),
@@ -326,6 +333,11 @@ class OperatorPanel:
         if not self.override.value:
             _assign(self.override, True)  # moving a slider takes over the redundant axes
         self.session.set_redundant_targets(np.array([float(s.value) for s in self.sliders]))
+
+    def show_closest(self, closest: tuple[str, str, float] | None) -> None:
+        """The closest pair readout: links and distance [mm] (None: the robot has no pairs)."""
+        text = "–" if closest is None else f"{closest[0]} ↔ {closest[1]}: {closest[2]:.1f} mm"
+        _assign(self.closest, text)
 
     def _fill_limits(self, limits: Mapping[str, LimitValue] | None) -> None:
         if limits is None:

@@ -13,7 +13,13 @@ Scene tree (viser node names; world = the odometry frame, z up, metres):
   origin), ``/O/current/<arm>`` — the current control point (``xyzR_out``, blue origin);
 * ``/sew/<arm>`` — the shoulder–elbow–wrist triangle of each arm (from
   :class:`~redundancy.kinematics.Kinematics` at ``q_cur``) with spheres at S, E, W and the
-  elbow (swivel) angle ψ as a label at E.
+  elbow (swivel) angle ψ as a label at E;
+* ``/collision/<i>`` — the robot's self-collision shapes (``robot.collision``: boxes and
+  capsules, translucent violet), posed by the core's collision kinematics at ``q_cur``; hidden
+  until the panel's "Collision shapes" box is ticked (:meth:`RobotScene.show_collision`);
+* ``/closest`` — the closest pair of shapes: a magenta segment between their surfaces, labelled
+  with the two links and the distance [mm] (the same distances as the core's
+  ``out.min_distance_mm`` / ``out.closest_pair``).
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import numpy.typing as npt
 import viser
 
 from redundancy.kinematics import Kinematics
+from redundancy.kinematics.collision import CollisionKinematics
 from redundancy.model import RobotDescription
 from redundancy.model.meshes import MeshError, load_mesh
 from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
@@ -33,13 +40,20 @@ from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
 from .geometry import RobotPoser, matrix_to_wxyz, planar_transform
 from .session import Snapshot
 
-__all__ = ["ARM_COLORS", "RobotScene"]
+__all__ = ["ARM_COLORS", "RobotScene", "capsule_mesh"]
 
 FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 ARM_COLORS: dict[str, tuple[int, int, int]] = {"right": (220, 60, 60), "left": (40, 150, 60)}
 """Colour of each arm's triangle and labels."""
+COLLISION_COLOR = (150, 90, 220)
+"""Colour of the self-collision shapes."""
+CLOSEST_COLOR = (230, 0, 200)
+"""Colour of the closest pair's segment."""
+COLLISION_OPACITY = 0.35
+COLLISION_INFLUENCE_M = 0.10
+"""Only the distances the scene draws need exact values (the closest pair is always exact)."""
 TARGET_COLOR = (255, 140, 0)
 CURRENT_COLOR = (30, 120, 255)
 
@@ -125,7 +139,48 @@ class RobotScene:
             self.elbow_labels[arm] = scene.add_label(
                 f"/sew/{arm}_elbow", f"ψ{short}", visible=False, anchor="bottom-left"
             )
+        self._build_collision(scene)
         self._last_q: tuple[float, ...] | None = None
+
+    def _build_collision(self, scene: viser.SceneApi) -> None:
+        geometry = self.robot.collision
+        self.collision: CollisionKinematics | None = None
+        self.closest: tuple[str, str, float] | None = None
+        """The closest pair's links and distance [mm] at the last ``q_cur`` (None: no pairs)."""
+        self.collision_root = scene.add_frame("/collision", show_axes=False, visible=False)
+        self.collision_frames: list[viser.FrameHandle] = []
+        self.closest_segment = scene.add_line_segments(
+            "/closest", points=np.zeros((1, 2, 3)), colors=CLOSEST_COLOR, thickness=5.0,
+            visible=False,
+        )  # fmt: skip
+        self.closest_label = scene.add_label("/closest_label", "", visible=False)
+        if not geometry.pairs:
+            return
+        self.collision = CollisionKinematics(self.robot, self.kinematics.pin, COLLISION_INFLUENCE_M)
+        for s, shape in enumerate(geometry.shapes):
+            name = f"/collision/{s}"
+            self.collision_frames.append(scene.add_frame(name, show_axes=False))
+            if shape.kind == "box":
+                hx, hy, hz = shape.half_extents
+                scene.add_box(
+                    f"{name}/shape", dimensions=(2 * hx, 2 * hy, 2 * hz), color=COLLISION_COLOR,
+                    opacity=COLLISION_OPACITY,
+                )  # fmt: skip
+            elif shape.half_length <= 0.0:
+                scene.add_icosphere(
+                    f"{name}/shape", radius=shape.radius, color=COLLISION_COLOR,
+                    opacity=COLLISION_OPACITY, subdivisions=2,
+                )  # fmt: skip
+            else:
+                vertices, faces = capsule_mesh(shape.half_length, shape.radius)
+                scene.add_mesh_simple(
+                    f"{name}/shape", vertices=vertices, faces=faces, color=COLLISION_COLOR,
+                    opacity=COLLISION_OPACITY,
+                )  # fmt: skip
+
+    def show_collision(self, visible: bool) -> None:
+        """Show or hide the self-collision shapes (the closest pair stays drawn)."""
+        self.collision_root.visible = bool(visible)
 
     # ------------------------------------------------------------------ drawing
     def update(self, snap: Snapshot) -> None:
@@ -176,3 +231,46 @@ class RobotScene:
             label.text = f"ψ{arm[0].upper()} {psi:+.1f}°" + ("" if defined else " (undefined)")
             label.position = E + np.array([0.0, 0.0, 0.03])
             label.visible = True
+        self._collision()
+
+    def _collision(self) -> None:
+        """Pose the collision shapes and draw the closest pair at the kinematics' configuration."""
+        col = self.collision
+        if col is None:
+            return
+        col.update_pinocchio(self.kinematics.data)
+        for frame, T in zip(self.collision_frames, col.world, strict=True):
+            frame.position = T[:3, 3]
+            frame.wxyz = matrix_to_wxyz(T)
+        k = col.closest
+        if k < 0:
+            return
+        a, b = (int(i) for i in col.pairs[k])
+        shapes = self.robot.collision.shapes
+        n = col.normal[k]
+        pa = col.witness_a[k] + shapes[a].radius * n  # from the cores to the surfaces
+        pb = col.witness_b[k] - shapes[b].radius * n
+        distance_mm = 1e3 * float(col.distance[k])
+        link_a, link_b = col.link_pairs[k]
+        self.closest = (link_a, link_b, distance_mm)
+        self.closest_segment.points = np.array([[pa, pb]])
+        self.closest_segment.visible = True
+        self.closest_label.text = f"{link_a} ↔ {link_b} {distance_mm:.0f} mm"
+        self.closest_label.position = 0.5 * (pa + pb) + np.array([0.0, 0.0, 0.03])
+        self.closest_label.visible = True
+
+
+def capsule_mesh(
+    half_length: float, radius: float, segments: int = 16
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int32]]:
+    """Triangles of a capsule along z, centred at the origin: a cylinder of half-length
+    ``half_length`` [m] with hemispheres of ``radius`` [m] (vertices, faces)."""
+    import trimesh
+
+    mesh = trimesh.creation.capsule(
+        height=2.0 * half_length, radius=radius, count=[segments, segments]
+    )
+    return (
+        np.asarray(mesh.vertices, dtype=np.float32),
+        np.asarray(mesh.faces, dtype=np.int32),
+    )

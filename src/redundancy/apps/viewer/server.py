@@ -100,6 +100,9 @@ class Viewer:
         camera.up = (0.0, 0.0, 1.0)
         self.scene = RobotScene(self.server, session.robot)
         self.panel = OperatorPanel(self.server, session)
+        self.panel.show_shapes.on_update(
+            lambda _: self.scene.show_collision(self.panel.show_shapes.value)
+        )
         self._period = 1.0 / refresh_hz
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="viewer-refresh", daemon=True)
@@ -131,6 +134,8 @@ class Viewer:
         with self.server.atomic():
             self.scene.update(snap)
             self.panel.update(snap, readouts=panel)
+            if panel:
+                self.panel.show_closest(self.scene.closest)
 
     def _run(self) -> None:
         tick = 0
