@@ -346,16 +346,15 @@ def initial_state(
     y [m], θ [rad]) that the simulator and the controller's odometry start from."""
     import numpy as np
 
-    from redundancy.components.controller_model import JointMap
-    from redundancy.kinematics.omni_drive import OmniDrive
+    from redundancy.components.controller_model import JointMap, drive_of
 
     q_virtual = np.asarray(scenario.initial_q(), dtype=float) * robot.to_si
-    joint_map = JointMap(robot, OmniDrive.from_robot(robot))
+    joint_map = JointMap(robot, drive_of(robot))
     q_real = joint_map.real_of(q_virtual, np.zeros(robot.n_real))
     if robot.gripper_slot is not None:  # the controller's target
         q_real[robot.gripper_slot] = math.radians(gripper_deg)
-    x, y, theta = (float(v) for v in q_virtual[joint_map.vehicle])
-    return [float(v) for v in q_real], (x, y, theta)
+    pose = [float(v) for v in q_virtual[joint_map.vehicle]] or [0.0, 0.0, 0.0]  # fixed: 0
+    return [float(v) for v in q_real], (pose[0], pose[1], pose[2])
 
 
 def _with_overrides(

@@ -3,23 +3,26 @@
 Ports (layouts from :func:`~redundancy.model.ports.port_catalog`, component
 ``SmartPalController``; all ``TimedDoubleSeq``):
 
-* in ``q_cur_in`` — the real model's current joints [rad], from the simulator (SmartPal5: waist
-  lower, upper, right J1–J7, left J1–J7, ODV wheels J1–J4, gripper, neck J1–J2);
-* in ``q_arm_ref_in`` — the virtual model's targets (23: vehicle x, y [mm], θ, waist rx, ry,
-  rz, arms, neck J1–J3 [deg]), from the redundancy module's ``q_ref_out``;
+* in ``q_cur_in`` — the real model's current joints [rad; m for prismatic joints], from the
+  simulator (the robot file's ``real_joints``; SmartPal5: waist lower, upper, right J1–J7,
+  left J1–J7, ODV wheels J1–J4, gripper, neck J1–J2);
+* in ``q_arm_ref_in`` — the virtual model's targets (``q_cur_in`` of the redundancy module:
+  base x, y [mm], θ, torso, arms, passthrough joints [deg, mm]), from its ``q_ref_out``;
 * out ``q_ref_out``, ``dq_ref_out``, ``ddq_ref_out`` — the real model's targets [rad], target
   velocities [rad/s] and accelerations [rad/s²], to the simulator;
 * out ``q_cur_out`` — the virtual model's current joints (mm, deg), to the redundancy module.
 
-The conversion (pure, in :mod:`.controller_model`): degrees ↔ radians; the waist coupling from
-the description's coefficients (real lower = −ry/3, upper = 4·ry/3; read back as the net
-pitch ry = lower + upper); the vehicle x, y, θ ↔ the four ODV wheel angles (odometry integrated
-from the measured wheel-angle increments; targets turned into wheel-angle targets, see
-:mod:`redundancy.kinematics.omni_drive`); the neck J1, J2 one to one; the dummies (waist rx,
-rz, neck J3) read 0 and are ignored as targets. The virtual model has no gripper: its target is
-the ``gripper_deg`` parameter, approached at no more than the joint's velocity limit once the
-first target has arrived. The odometry frame starts with the vehicle at
-``initial_vehicle_pose`` (x [m], y [m], θ [rad]) at each activation.
+The conversion (pure, in :mod:`.controller_model`, from the robot description): degrees ↔
+radians; coupled axes from the description's coefficients (SmartPal5's waist: real lower =
+−ry/3, upper = 4·ry/3; read back as the net pitch ry = lower + upper); the base: where the
+robot file describes a drive (SmartPal5's four omni wheels) x, y, θ ↔ the wheel angles
+(odometry integrated from the measured wheel-angle increments; targets turned into wheel-angle
+targets, see :mod:`redundancy.kinematics.omni_drive`), without one the base's x, y, θ are real
+slots, one to one; the passthrough joints one to one; the dummies (SmartPal5's waist rx, rz,
+neck J3) read 0 and are ignored as targets. The virtual model has no gripper: the robot
+file's gripper slot (if any) targets the ``gripper_deg`` parameter, approached at no more than
+the joint's velocity limit once the first target has arrived. With a drive, the odometry frame
+starts with the vehicle at ``initial_vehicle_pose`` (x [m], y [m], θ [rad]) at each activation.
 
 Cycle (once a valid ``q_cur_in`` has arrived; before that nothing is written):
 

@@ -11,7 +11,10 @@ the controller's ``q_cur_in`` / ``q_ref_out``.
   two axes are parallel, the net pitch ``ry = lower + upper``; exact when the joints follow the
   coupling ``lower = −ry/3``, ``upper = 4·ry/3``). Dummies (waist rx, rz, neck J3) read 0;
   the vehicle slots are not in the map (see below).
-* the vehicle (:class:`~redundancy.kinematics.omni_drive.OmniDrive`): the current pose is the
+* a base without a drive (the robot file describes none: TIAGo++, PR2, TIAGo Pro): its x, y,
+  θ are real slots (m, rad) and map one to one, like any joint; no odometry, no wheels.
+* a base with a drive (SmartPal5's omni wheels,
+  :class:`~redundancy.kinematics.omni_drive.OmniDrive`): the current pose is the
   odometry integrated from the wheel-angle increments of successive measurements
   (:class:`Odometry`); a target pose is turned into wheel-angle targets by chaining
   :meth:`~redundancy.kinematics.omni_drive.OmniDrive.wheel_increments` from the previous
@@ -41,12 +44,22 @@ __all__ = [
     "JointMap",
     "Odometry",
     "WheelTargets",
+    "drive_of",
 ]
 
 FloatArray = npt.NDArray[np.float64]
 IndexArray = npt.NDArray[np.intp]
 
 _VEHICLE_KINDS = (SlotKind.VEHICLE_X, SlotKind.VEHICLE_Y, SlotKind.VEHICLE_THETA)
+
+
+def drive_of(robot: RobotDescription) -> OmniDrive | None:
+    """The wheel drive the controller integrates (``None``: a fixed base, or a base the robot
+    file gives no drive, whose x, y, θ are then real slots)."""
+    vehicle = robot.vehicle
+    if vehicle is None or not vehicle.wheels:
+        return None
+    return OmniDrive.from_robot(robot)
 
 
 class JointMap:
@@ -56,13 +69,16 @@ class JointMap:
         to_real: shape ``(n_real, n_virtual)``: ``q_real[mapped] = (to_real @ q_virtual)``.
         to_virtual: shape ``(n_virtual, n_real)``: ``q_virtual = to_virtual @ q_real`` (zero
             rows for the vehicle slots and the dummies).
-        mapped: real slots driven by a virtual slot (arms, waist, neck).
-        vehicle: the virtual slots of vehicle x, y, θ (in that order).
-        wheels: the real slots of the drive wheels, in the drive's wheel order.
+        mapped: real slots driven by a virtual slot (arms, waist, neck; the base without a
+            drive).
+        vehicle: the virtual slots of vehicle x, y, θ (in that order; none for a fixed base).
+        wheels: the real slots of the drive wheels, in the drive's wheel order (none without
+            a drive).
+        odometry: the vehicle comes from the wheels (a drive), not from real slots.
         free: real slots that no virtual slot drives and that are not wheels (the gripper).
     """
 
-    def __init__(self, robot: RobotDescription, drive: OmniDrive) -> None:
+    def __init__(self, robot: RobotDescription, drive: OmniDrive | None) -> None:
         real_of_joint: dict[str, int] = {}
         for real_slot in robot.real_slots:
             for joint in real_slot.joints:
@@ -72,7 +88,7 @@ class JointMap:
         to_virtual = np.zeros((n_virtual, n_real))
         driven_by: dict[int, str] = {}
         for slot in robot.slots:
-            if slot.kind in _VEHICLE_KINDS or not slot.drives:
+            if (slot.kind in _VEHICLE_KINDS and drive is not None) or not slot.drives:
                 continue
             total = sum(coefficient for _, coefficient in slot.drives)
             if total == 0.0:
@@ -89,11 +105,12 @@ class JointMap:
                 to_real[real, slot.index] = coefficient
                 to_virtual[slot.index, real] = 1.0 / total
         vehicle = []
-        for kind in _VEHICLE_KINDS:
-            (index,) = robot.slots_of_kind(kind)
-            vehicle.append(index)
+        if robot.vehicle is not None:
+            for kind in _VEHICLE_KINDS:
+                (index,) = robot.slots_of_kind(kind)
+                vehicle.append(index)
         wheels = []
-        for joint in drive.wheel_joints:
+        for joint in drive.wheel_joints if drive is not None else ():
             if joint not in real_of_joint:
                 raise ValueError(f"wheel {joint} is not in the real model")
             wheels.append(real_of_joint[joint])
@@ -112,12 +129,15 @@ class JointMap:
         self.to_virtual.setflags(write=False)
         self.n_real = n_real
         self.n_virtual = n_virtual
+        self.odometry = drive is not None
 
     def virtual_of(self, q_real: FloatArray, vehicle_pose: npt.ArrayLike) -> FloatArray:
         """The virtual model (SI) of the real joints ``q_real`` [rad] with the vehicle at
-        ``vehicle_pose`` (x, y [m], θ [rad]); dummies are 0."""
+        ``vehicle_pose`` (x, y [m], θ [rad]; used with a drive only: without one the base is
+        read from ``q_real``); dummies are 0."""
         q_virtual: FloatArray = self.to_virtual @ q_real
-        q_virtual[self.vehicle] = np.asarray(vehicle_pose, dtype=np.float64)
+        if self.odometry:
+            q_virtual[self.vehicle] = np.asarray(vehicle_pose, dtype=np.float64)
         return q_virtual
 
     def real_of(self, q_virtual: FloatArray, out: FloatArray) -> FloatArray:
@@ -227,7 +247,7 @@ class ControllerCore:
         free_targets: Mapping[int, float] | None = None,
     ) -> None:
         self.robot = robot
-        self.drive = OmniDrive.from_robot(robot)
+        self.drive = drive_of(robot)
         self.map = JointMap(robot, self.drive)
         self.initial_pose: FloatArray = np.array(initial_pose, dtype=np.float64)
         if self.initial_pose.shape != (3,) or not np.isfinite(self.initial_pose).all():
@@ -259,6 +279,10 @@ class ControllerCore:
     def measure(self, q_real: npt.ArrayLike) -> FloatArray:
         """Take a measurement of the real joints [rad]; the current virtual model (SI)."""
         q = np.array(q_real, dtype=np.float64)
+        if self.drive is None:  # the base (if any) is in the real joints
+            if self.hold is None:
+                self.hold = q.copy()
+            return self.map.virtual_of(q, self.initial_pose)
         wheels = q[self.map.wheels]
         if self.odometry is None:
             self.odometry = Odometry(self.drive, self.initial_pose, wheels)
@@ -280,7 +304,7 @@ class ControllerCore:
         Raises:
             RuntimeError: before the first :meth:`measure`.
         """
-        if self.hold is None or self.wheel_targets is None:
+        if self.hold is None:
             raise RuntimeError("no measurement yet: nothing to command")
         if q_virtual is None and not self.commanded:
             q = self.hold.copy()
@@ -290,7 +314,8 @@ class ControllerCore:
             if q_virtual is not None:
                 virtual = np.asarray(q_virtual, dtype=np.float64)
                 self.map.real_of(virtual, q)
-                q[self.map.wheels] = self.wheel_targets.update(virtual[self.map.vehicle])
+                if self.wheel_targets is not None:
+                    q[self.map.wheels] = self.wheel_targets.update(virtual[self.map.vehicle])
                 self.commanded = True
             for index, goal in self.free_targets.items():
                 step = self.free_speed[index] * (dt if dt is not None else 0.0)

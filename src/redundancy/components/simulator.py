@@ -1,7 +1,8 @@
-"""The ``Simulator`` component: the MuJoCo SmartPal5 behind the ports of spec §5.
+"""The ``Simulator`` component: the MuJoCo model of the robot behind the ports of spec §5.
 
-Ports (``TimedDoubleSeq``, real model, 23 values in the order of
-the robot description's ``real_slots``; ``ddq_ref_in`` is read in dynamic mode only):
+The robot is the ``robot`` parameter (a shipped name or a robot file; default ``smartpal5``).
+Ports (``TimedDoubleSeq``, real model, one value per real slot in the order of the robot
+description's ``real_slots`` — SmartPal5: 23; ``ddq_ref_in`` is read in dynamic mode only):
 
 ===============  ====  ===============================================================
 ``q_ref_in``     in    joint targets [rad] (imposed in high-gain mode)
@@ -20,14 +21,16 @@ Velocities and accelerations are used only in the cycle they arrive (otherwise z
   that its time follows the system's and, in dynamic mode, gravity is held).
 * **Bad input** (wrong length, NaN/Inf) is not applied: the last valid reference is held and
   a warning is logged at most once per second of system time.
-* **The vehicle.** The wheels do not roll on a floor in the model (no contacts). The vehicle
-  pose in the odometry frame is the odometry of the commanded wheel angles: each cycle the
-  increments of the four ODV wheel angles are integrated with the same omni-drive kinematics
+* **The vehicle.** A base without a drive in the robot file (TIAGo++, PR2, TIAGo Pro) is in
+  the real model (x, y [m], θ [rad]) and imposed like every joint; ``vehicle_out`` reports it.
+  With a drive (SmartPal5), the wheels do not roll on a floor in the model (no contacts): the
+  vehicle pose in the odometry frame is the odometry of the commanded wheel angles: each cycle
+  the increments of the drive's wheel angles are integrated with the same omni-drive kinematics
   the controller uses (:class:`redundancy.kinematics.omni_drive.OmniDrive`) and set with
   :meth:`~redundancy.sim.Simulator.set_vehicle_pose` (velocity and acceleration by finite
   differences over the period, the dynamic mode's feed-forward). In high-gain mode the
   controller's odometry of ``q_cur_out`` is therefore the simulated pose exactly.
-* **Initial configuration**: the parameters ``initial_q`` (23 real values [rad]) and
+* **Initial configuration**: the parameters ``initial_q`` (the real values [rad, m]) and
   ``initial_vehicle_pose`` ((x [m], y [m], θ [rad]) in the odometry frame), or
   :meth:`SimulatorComponent.set_initial_state`; applied by :meth:`on_activated` (teleport).
 * **Staleness.** Once ``q_ref_in`` has had a value, a reference whose newest value arrived
@@ -55,6 +58,7 @@ from redundancy.rtc import Component, InPort, Parameter, ParameterError, registe
 from redundancy.sim import Simulator
 from redundancy.sim.engine import Mode
 
+from .controller_model import drive_of
 from .input_guard import guard_in_ports
 from .staleness import StaleWatch, max_age_parameter
 
@@ -123,6 +127,7 @@ class SimulatorComponent(Component):
             many times it went stale (``staleness.episodes``).
     """
 
+    robot = Parameter(str, "smartpal5", "robot description: a shipped name or a robot file")
     mode = Parameter(str, "high_gain", "'high_gain' (imposed joints) or 'dynamic'", convert=_mode)
     period_s = Parameter(float, 0.01, "step per cycle [s]", convert=_positive)
     timestep_s = Parameter(
@@ -147,34 +152,46 @@ class SimulatorComponent(Component):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.robot: RobotDescription = load_robot()
-        layouts = port_catalog(self.robot).ports("Simulator")
-        self._layouts: dict[str, PortLayout] = dict(layouts)
         self.q_ref_in = self.add_in_port("q_ref_in", TimedDoubleSeq)
         self.dq_ref_in = self.add_in_port("dq_ref_in", TimedDoubleSeq)
         self.ddq_ref_in = self.add_in_port("ddq_ref_in", TimedDoubleSeq)
         self.q_cur_out = self.add_out_port("q_cur_out", TimedDoubleSeq)
         self.vehicle_out = self.add_out_port("vehicle_out", TimedDoubleSeq)
-        guard_in_ports(self, self._layouts)
-        self.drive = OmniDrive.from_robot(self.robot)
-        self._wheels = np.array(
-            [self._real_slot_of(w.joint) for w in self.drive.wheels], dtype=np.intp
-        )
+        self._loaded: dict[str, RobotDescription] = {}
+        self._loaded_for = ""
+        self._use(self.robot)
         self._engine: Simulator | None = None
         self._hooks: list[StepHook] = []
-        self._q_hold = np.zeros(self.robot.n_real)
-        self._wheel_ref = np.zeros(len(self._wheels))
         self._velocity = self._acceleration = _REST
         self.vehicle_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.rejected_cycles = 0
         self.staleness = StaleWatch((self.q_ref_in,), self.logger, "holding the last reference")
         self._last_warning = -math.inf
 
+    def _load(self, spec: str) -> RobotDescription:
+        if spec not in self._loaded:
+            self._loaded[spec] = load_robot(spec)
+        return self._loaded[spec]
+
+    def _use(self, spec: str) -> None:
+        """Take the robot ``spec`` (a shipped name or a file): its layouts, drive, wheels."""
+        robot = self._load(spec)
+        self.description: RobotDescription = robot
+        """The robot's description (the ``robot`` parameter's)."""
+        self._loaded_for = spec
+        self._layouts: dict[str, PortLayout] = dict(port_catalog(robot).ports("Simulator"))
+        guard_in_ports(self, self._layouts)
+        self.drive = drive_of(robot)
+        wheels = self.drive.wheels if self.drive is not None else ()
+        self._wheels = np.array([self._real_slot_of(w.joint) for w in wheels], dtype=np.intp)
+        self._q_hold = np.zeros(robot.n_real)
+        self._wheel_ref = np.zeros(len(self._wheels))
+
     def _real_slot_of(self, joint: str) -> int:
-        for slot in self.robot.real_slots:
+        for slot in self.description.real_slots:
             if joint in slot.joints:
                 return slot.index
-        raise ValueError(f"wheel joint {joint!r} is in no real slot of {self.robot.name}")
+        raise ValueError(f"wheel joint {joint!r} is in no real slot of {self.description.name}")
 
     # ------------------------------------------------------------------ public helpers
     @property
@@ -190,9 +207,10 @@ class SimulatorComponent(Component):
         """Set the configuration ``on_activated`` teleports to.
 
         Args:
-            q_real: 23 real-model joint values [rad] (waist lower/upper, arms, wheels, gripper,
-                neck; the description's ``real_slots`` order).
-            vehicle_pose: (x [m], y [m], θ [rad]) in the odometry frame.
+            q_real: the real-model joint values [rad, m] (the description's ``real_slots``
+                order; SmartPal5: waist lower/upper, arms, wheels, gripper, neck).
+            vehicle_pose: (x [m], y [m], θ [rad]) in the odometry frame (a base with a drive;
+                without one the base is in ``q_real``).
         """
         self.configure(
             {
@@ -210,14 +228,24 @@ class SimulatorComponent(Component):
         self._hooks.remove(hook)
 
     def configure(self, values: Mapping[str, object]) -> None:
-        """As :meth:`Component.configure`; ``initial_q`` must have one value per real slot."""
+        """As :meth:`Component.configure`; ``initial_q`` must have one value per real slot of
+        the robot (the one given with it, else the current one); a new ``robot`` is loaded now
+        (a bad robot file is a :class:`ParameterError`)."""
+        spec = values.get("robot", self.robot)
+        try:
+            robot = self._load(str(spec))
+        except ValueError as error:  # RobotFileError: file, line, key
+            raise ParameterError(f"{self.name}: robot: {error}") from None
         q = values.get("initial_q")
-        if isinstance(q, list | tuple) and len(q) not in (0, self.robot.n_real):
+        if isinstance(q, list | tuple) and len(q) not in (0, robot.n_real):
             raise ParameterError(
-                f"{self.name}: initial_q: expected {self.robot.n_real} joint values (or an "
-                f"empty list), got {len(q)}"
+                f"{self.name}: initial_q: expected {robot.n_real} joint values of "
+                f"{robot.name} (or an empty list), got {len(q)}"
             )
         super().configure(values)
+        if self.robot != self._loaded_for:
+            self._use(self.robot)
+            self._engine = None
 
     # ------------------------------------------------------------------ lifecycle
     def _timestep(self) -> float:
@@ -226,29 +254,34 @@ class SimulatorComponent(Component):
         return self.period_s / math.ceil(self.period_s / MAX_TIMESTEP_S - 1e-9)
 
     def on_initialize(self) -> None:
-        self._engine = Simulator(self.robot, timestep=self._timestep(), mode=cast(Mode, self.mode))
+        self._engine = Simulator(
+            self.description, timestep=self._timestep(), mode=cast(Mode, self.mode)
+        )
 
     def on_activated(self) -> None:
         engine = self.engine
         wanted = self._timestep()
         if engine.mode != self.mode or not math.isclose(engine.timestep, wanted):
             mode = cast(Mode, self.mode)
-            self._engine = engine = Simulator(self.robot, timestep=wanted, mode=mode)
+            self._engine = engine = Simulator(self.description, timestep=wanted, mode=mode)
         q0 = np.array(self.initial_q, dtype=float) if self.initial_q else np.zeros(engine.n_real)
         x, y, theta = self.initial_vehicle_pose
         engine.reset(q=q0, vehicle_pose=(x, y, theta))
         self._q_hold = engine.q_cur()
         self._wheel_ref = self._q_hold[self._wheels].copy()
         self._velocity = self._acceleration = _REST
-        self.vehicle_pose = (x, y, theta)
+        self.vehicle_pose = (x, y, theta) if self.drive is not None else engine.vehicle_pose()
         self._last_warning = -math.inf
         self.staleness.reset()
 
     def on_execute(self, now: float) -> None:
         engine = self.engine
         q_ref, dq_ref, ddq_ref = self._reference(now)
-        self._move_vehicle(q_ref)
+        if self.drive is not None:
+            self._move_vehicle(q_ref, self.drive)
         engine.step(q_ref, dq_ref, ddq_ref, self.period_s)
+        if self.drive is None:  # the base (if any) is a real joint: as simulated
+            self.vehicle_pose = engine.vehicle_pose()
         self.q_cur_out.write(TimedDoubleSeq(now, engine.q_cur()), now)
         x, y, theta = self.vehicle_pose
         self.vehicle_out.write(TimedDoubleSeq.of(now, x * 1e3, y * 1e3, math.degrees(theta)), now)
@@ -275,13 +308,13 @@ class SimulatorComponent(Component):
 
     def _checked(self, port: InPort[TimedDoubleSeq], now: float) -> FloatArray | None:
         """The newest value of ``port`` as an array, or ``None`` (and a warning) if it is not
-        23 finite numbers."""
+        one finite number per real slot."""
         sample = port.read()
         if sample is None:
             return None
         data = getattr(sample.value, "data", sample.value)
         try:  # the fast path: a sum of finite numbers is finite (an overflow takes the slow one)
-            if len(data) == self.robot.n_real and math.isfinite(sum(data)):
+            if len(data) == self.description.n_real and math.isfinite(sum(data)):
                 return np.array(data, dtype=float)
         except TypeError:
             pass
@@ -289,7 +322,7 @@ class SimulatorComponent(Component):
         self._reject(str(problem) if problem is not None else f"{port.name}: bad value", now)
         return None
 
-    def _move_vehicle(self, q_ref: FloatArray) -> None:
+    def _move_vehicle(self, q_ref: FloatArray, drive: OmniDrive) -> None:
         """Integrate the commanded wheel increments [rad] into the vehicle pose (odometry)."""
         wheels = q_ref[self._wheels]
         increments = wheels - self._wheel_ref
@@ -297,7 +330,7 @@ class SimulatorComponent(Component):
             return  # at rest and staying there: the engine has this pose already
         self._wheel_ref = wheels
         x0, y0, t0 = self.vehicle_pose
-        x, y, theta = self.drive.integrate(self.vehicle_pose, increments).tolist()
+        x, y, theta = drive.integrate(self.vehicle_pose, increments).tolist()
         rate = 1.0 / self.period_s
         vx, vy, w = (x - x0) * rate, (y - y0) * rate, (theta - t0) * rate
         ux, uy, uw = self._velocity

@@ -296,9 +296,13 @@ def _real_slots(
 ) -> tuple[RealSlot, ...]:
     entries = b.doc.get("real_joints")
     if entries is None:
-        joints = [j for s in slots if not s.kind.is_vehicle for j, _ in s.drives]
+        joints = []
+        if vehicle is not None and not vehicle.wheels:  # no drive: the base axes themselves
+            joints += [vehicle.x, vehicle.y, vehicle.theta]
+        joints += [j for s in slots if not s.kind.is_vehicle for j, _ in s.drives]
         joints += [w.joint for w in vehicle.wheels] if vehicle is not None else []
-        return tuple(RealSlot(i, b.port_name(j), (j,)) for i, j in enumerate(joints))
+        names = {j: s.name for s in slots if s.kind.is_vehicle for j, _ in s.drives}
+        return tuple(RealSlot(i, names.get(j, b.port_name(j)), (j,)) for i, j in enumerate(joints))
     real = []
     for i, entry in enumerate(entries):
         for k, name in enumerate(entry["joints"]):

@@ -1,4 +1,4 @@
-"""MuJoCo simulation engine of the real SmartPal5 (no component framework).
+"""MuJoCo simulation engine of a robot's real model (no component framework).
 
 Two modes, chosen at construction:
 
@@ -19,10 +19,16 @@ In both modes the reference handed to :meth:`Simulator.step` is the state wanted
 of the step (time ``time + dt``). Within a dynamic step the reference is extrapolated backwards
 along its own velocity and acceleration to each physics sub-step.
 
-The vehicle is the URDF's planar chain x → y → θ from ``odom`` (the odometry ground truth).
-It is not part of the real-model vector: the simulator component sets it from the controller's
-wheel odometry with :meth:`Simulator.set_vehicle_pose`, while the four ODV wheels, which are in
-the real vector, rotate as commanded (their floor contact is not simulated).
+The planar base x → y → θ (the odometry ground truth; the URDF's own joints, or the ones the
+MuJoCo model adds, :mod:`redundancy.sim.mjcf`) is one of two kinds (:class:`SimJoints`):
+
+* with a drive (SmartPal5), the base is not part of the real-model vector: the simulator
+  component sets it from the controller's wheel odometry with :meth:`Simulator.set_vehicle_pose`,
+  while the wheels, which are in the real vector, rotate as commanded (their floor contact is
+  not simulated);
+* without one (TIAGo++, PR2, TIAGo Pro), its x, y, θ are real slots, driven like any joint.
+
+A fixed base has no base joints.
 
 Units: rad, rad/s, rad/s² for joints; m, m/s and rad, rad/s for the vehicle pose in the odometry
 frame (MuJoCo's world frame: x, y on the floor, z up); s for time.
@@ -65,7 +71,7 @@ def _vector(values: ArrayLike | None, n: int, what: str) -> FloatArray:
 
 
 class Simulator:
-    """MuJoCo simulation of the real SmartPal5 driven by real-model joint references.
+    """MuJoCo simulation of a robot's real model, driven by real-model joint references.
 
     Attributes:
         mode: ``"high_gain"`` or ``"dynamic"``.
@@ -121,7 +127,22 @@ class Simulator:
         self._qadr = model.jnt_qposadr[jids].astype(np.intp)
         self._vadr = model.jnt_dofadr[jids].astype(np.intp)
         self._act = np.array([model.actuator(n + SERVO_SUFFIX).id for n in names], dtype=np.intp)
+        in_model = {model.joint(i).name for i in range(model.njnt)}
+        held = [(n, v) for n, v in self.joints.held if n in in_model]
+        self._held_qadr = np.array(
+            [model.jnt_qposadr[model.joint(n).id] for n, _ in held], dtype=np.intp
+        )
+        self._held_act = np.array(
+            [model.actuator(n + SERVO_SUFFIX).id for n, _ in held], dtype=np.intp
+        )
+        self._held_q = np.array([v for _, v in held], dtype=np.float64)
         # real index of every driven URDF joint (the gripper appears twice), then the vehicle
+        base = self.joints.base
+        self._base_qadr = (
+            model.jnt_qposadr[[model.joint(n).id for n in base]].astype(np.intp)
+            if base is not None
+            else np.zeros(0, dtype=np.intp)
+        )
         real_of = [i for i, rj in enumerate(self.joints.real) for _ in rj.urdf_joints]
         self._n_robot = len(real_of)
         self._real_of = np.array(real_of, dtype=np.intp)
@@ -137,9 +158,10 @@ class Simulator:
         self._kv_over_kp = kv / kp
         self._qacc_ref = np.zeros(model.nv)
         self._qfrc_ff = np.zeros(model.nv)
-        self._vehicle = np.zeros(3)
-        self._vehicle_vel = np.zeros(3)
-        self._vehicle_acc = np.zeros(3)
+        n_vehicle = len(self.joints.vehicle)  # 3, or 0: no base, or the base in the real model
+        self._vehicle = np.zeros(n_vehicle)
+        self._vehicle_vel = np.zeros(n_vehicle)
+        self._vehicle_acc = np.zeros(n_vehicle)
         self._dirty = True
         self.reset()
 
@@ -161,7 +183,7 @@ class Simulator:
 
     @property
     def joint_limits(self) -> tuple[FloatArray, FloatArray]:
-        """(lower, upper) position limits of the 23 real joints [rad]; ±inf where unlimited."""
+        """(lower, upper) position limits of the real joints [rad, m]; ±inf where unlimited."""
         return self._real_lower.copy(), self._real_upper.copy()
 
     # ------------------------------------------------------------------ state
@@ -173,18 +195,21 @@ class Simulator:
         """Reset time to 0 and teleport to a state at rest (both modes).
 
         Args:
-            q: 23 real-model joint values [rad] (default: all zero, the URDF's zero pose).
-            vehicle_pose: (x [m], y [m], θ [rad]) in the odometry frame.
+            q: the real-model joint values [rad, m] (default: all zero, the URDF's zero pose).
+            vehicle_pose: (x [m], y [m], θ [rad]) in the odometry frame, for a base with a drive
+                (ignored otherwise: a base without a drive is in ``q``).
         """
         q_real = self._clamped(_vector(q, self.n_real, "q"))
         pose = _vector(vehicle_pose, 3, "vehicle_pose")
         mujoco.mj_resetData(self.model, self.data)
-        self._vehicle[:] = pose
+        self._vehicle[:] = pose[: len(self._vehicle)]
         self._vehicle_vel[:] = 0.0
         self._vehicle_acc[:] = 0.0
         self.data.qpos[self._qadr[: self._n_robot]] = q_real[self._real_of]
         self.data.qpos[self._qadr[self._n_robot :]] = self._vehicle
+        self.data.qpos[self._held_qadr] = self._held_q
         self.data.ctrl[self._act] = self.data.qpos[self._qadr]
+        self.data.ctrl[self._held_act] = self._held_q
         self.limit_clamps = 0
         mujoco.mj_forward(self.model, self.data)
         self._dirty = False
@@ -208,6 +233,8 @@ class Simulator:
         High-gain mode: imposed at once (and kept by later steps). Dynamic mode: the servo target
         for the end of the next :meth:`step` (use :meth:`reset` to teleport).
         """
+        if not len(self._vehicle):
+            raise RuntimeError("this robot's base is not set by pose (no drive, or fixed)")
         state = np.array((x, y, theta, *velocity, *acceleration), dtype=np.float64)
         if state.shape != (9,) or not np.all(np.isfinite(state)):
             raise ValueError("vehicle pose, velocity and acceleration must be 3 finite values each")
@@ -220,17 +247,21 @@ class Simulator:
             self._dirty = True
 
     def vehicle_pose(self) -> tuple[float, float, float]:
-        """Current vehicle (x [m], y [m], θ [rad]) in the odometry frame (simulated state)."""
-        x, y, theta = self.data.qpos[self._qadr[self._n_robot :]]
+        """Current vehicle (x [m], y [m], θ [rad]) in the odometry frame (simulated state);
+        (0, 0, 0) for a fixed base."""
+        if not len(self._base_qadr):
+            return 0.0, 0.0, 0.0
+        x, y, theta = self.data.qpos[self._base_qadr]
         return float(x), float(y), float(theta)
 
     def q_cur(self) -> FloatArray:
-        """The 23 current real-model joint values [rad] (gripper: mean of the two thumbs)."""
+        """The current real-model joint values [rad, m] (a slot of several joints: their
+        mean, e.g. SmartPal5's gripper)."""
         q = self.data.qpos[self._qadr[: self._n_robot]]
         return np.bincount(self._real_of, weights=q, minlength=self.n_real) / self._real_count
 
     def dq_cur(self) -> FloatArray:
-        """The 23 current real-model joint velocities [rad/s]."""
+        """The current real-model joint velocities [rad/s]."""
         dq = self.data.qvel[self._vadr[: self._n_robot]]
         return np.bincount(self._real_of, weights=dq, minlength=self.n_real) / self._real_count
 
@@ -248,7 +279,7 @@ class Simulator:
 
     # ------------------------------------------------------------------ stepping
     def _clamped(self, q_real: FloatArray) -> FloatArray:
-        """Clamp 23 real values into the joint ranges (of the first URDF joint of each)."""
+        """Clamp the real values into the joint ranges (of the first URDF joint of each)."""
         return np.clip(q_real, self._real_lower, self._real_upper)
 
     def _substeps(self, dt: float) -> int:
@@ -267,9 +298,10 @@ class Simulator:
         """Advance by ``dt`` [s] towards the real-model reference for time ``time + dt``.
 
         Args:
-            q_ref: 23 joint positions [rad] (port ``q_ref_in``); clamped into the joint ranges.
-            dq_ref: 23 joint velocities [rad/s] (``dq_ref_in``); None = zeros.
-            ddq_ref: 23 joint accelerations [rad/s²] (``ddq_ref_in``); None = zeros.
+            q_ref: the real joint positions [rad, m] (port ``q_ref_in``); clamped into the
+                joint ranges.
+            dq_ref: the joint velocities [rad/s] (``dq_ref_in``); None = zeros.
+            ddq_ref: the joint accelerations [rad/s²] (``ddq_ref_in``); None = zeros.
             dt: step length [s], a whole multiple of ``timestep``.
         """
         n = self._substeps(dt)

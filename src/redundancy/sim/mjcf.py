@@ -1,27 +1,47 @@
-"""Build the MuJoCo model of the real SmartPal5 from the robot's URDF.
+"""Build the MuJoCo model of a robot from its URDF (any robot with a robot file).
 
-MuJoCo compiles URDF itself. Before parsing, a ``<mujoco><compiler .../></mujoco>`` element is
-added to the URDF *in memory* (the file is never changed) so that the primitive visual geometry
-is kept (``discardvisual="false"``) and bodies joined by fixed joints stay separate
-(``fusestatic="false"``: ``l_gripper_link``, ``r_hand_link``, … remain bodies whose frames can
-be queried). The parsed :class:`mujoco.MjSpec` is then edited:
+MuJoCo compiles URDF itself. Before parsing, the URDF is edited *in memory* (the file is never
+changed, :func:`prepare_urdf`):
 
+* every mesh file is resolved to an absolute path (``package://PKG/PATH`` through the installed
+  data packages, :func:`redundancy.model.resolve_package_uri`; a relative path from the URDF's
+  folder), since MuJoCo parses the XML from a string;
+* meshes MuJoCo cannot read (it reads STL, OBJ and MSH; TIAGo++'s URDF has Collada ``.dae``
+  files) are not converted: a *collision* mesh is left out (collision geometry is inert here),
+  a *visual* mesh is replaced by the link's collision geometry when that is readable, else left
+  out; :attr:`PreparedUrdf.replaced` / :attr:`PreparedUrdf.dropped` list them;
+* inertias MuJoCo refuses (not positive definite, or violating the triangle inequality; some
+  published URDFs have such) get the diagonal of the same trace, and a moving link without mass
+  gets 1 g (MuJoCo refuses massless moving bodies); no other inertia is changed;
+* a ``<mujoco><compiler .../></mujoco>`` element keeps the primitive visual geometry
+  (``discardvisual="false"``) and the bodies joined by fixed joints separate
+  (``fusestatic="false"``: hand and tool frames remain bodies whose frames can be queried).
+
+The parsed :class:`mujoco.MjSpec` is then edited:
+
+* the planar base the robot file adds (``base`` without ``joints``): slide x, slide y and hinge
+  θ (about z) joints on the URDF's root body, named as the robot file's base axes, so the root
+  sits at Trans(x, y, 0)·Rz(θ) in the world as in Pinocchio's model; a fixed base gets none and a
+  URDF that models its base (SmartPal5) keeps its own;
 * physics: the given timestep, gravity (0, 0, −9.81) m/s², the ``implicitfast`` integrator,
   contacts disabled — every robot geom has ``contype = conaffinity = 0``, so no self-collision
   and no floor contact can disturb the dynamic mode;
-* the URDF's collision boxes are kept as non-colliding geoms in group 3 (hidden by default);
+* the URDF's collision geometry is kept as non-colliding geoms in group 3 (hidden by default);
 * scene: a checker floor plane at z = 0, a skybox, a directional light, a ``tracking`` camera
-  following ``base_link`` (MuJoCo "track" mode: constant world-frame offset and orientation, so it
-  follows the vehicle's translation without spinning with it) and a ``head`` camera on
-  ``camera_link`` looking along its +x;
-* one position servo per driven joint (the URDF joints behind the real model — SmartPal5's 24 —
-  and the three planar vehicle joints), tuned by :func:`servo_gains`.
+  on the body the base's θ joint carries (the root body for a fixed base; MuJoCo "track" mode:
+  constant world-frame offset and orientation, so it follows the vehicle's translation without
+  spinning with it) and, where the URDF has ``camera_link``, a ``head`` camera looking along its
+  +x;
+* one position servo per driven joint (the URDF joints behind the real model and the planar
+  base joints) and per joint in no port (held at its home value: fingers, casters), tuned by
+  :func:`servo_gains`.
 
-Frames: MuJoCo's world is the URDF's ``odom`` frame (x, y on the floor, z up, metres).
+Frames: MuJoCo's world is the odometry frame (x, y on the floor, z up, metres).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
@@ -33,16 +53,22 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.model import resolve_package_uri
+from redundancy.model.packages import PACKAGE_SCHEME
+from redundancy.model.urdf_model import AddedBase
 from redundancy.sim.joints import SimJoints
 
 __all__ = [
     "HEAD_CAMERA",
+    "MESH_FORMATS",
     "SERVO_SUFFIX",
     "TRACKING_CAMERA",
+    "PreparedUrdf",
     "ServoParams",
     "build_model",
     "build_spec",
     "load_urdf_spec",
+    "prepare_urdf",
     "servo_gains",
 ]
 
@@ -53,6 +79,10 @@ HEAD_CAMERA: Final = "head"
 SERVO_SUFFIX: Final = "_servo"
 """Actuator name = driven joint name + this suffix."""
 
+MESH_FORMATS: Final = frozenset({".stl", ".obj", ".msh"})
+"""Mesh file formats MuJoCo reads (by suffix, case-insensitive)."""
+_MIN_MASS: Final = 1e-3  # kg: a moving link without mass gets this
+_MIN_INERTIA: Final = 1e-8  # kg·m²: the smallest principal inertia of a repaired inertia
 _COLLISION_GROUP: Final = 3
 _TRACKING_OFFSET: Final = (2.1, -1.6, 1.45)  # m, from base_link origin, world axes
 _TRACKING_TARGET: Final = (0.0, 0.0, 0.7)  # m, from base_link origin, world axes
@@ -86,17 +116,133 @@ class ServoParams:
             raise ValueError(f"damping_ratio must be >= 0, got {self.damping_ratio}")
 
 
-def load_urdf_spec(urdf_path: str | Path) -> mujoco.MjSpec:
-    """Parse the URDF into an :class:`mujoco.MjSpec`, keeping visuals and fixed-joint bodies.
+@dataclass(frozen=True)
+class PreparedUrdf:
+    """The URDF as MuJoCo is given it (:func:`prepare_urdf`).
 
-    An existing ``<mujoco>`` extension element in the URDF is kept; its ``<compiler>`` gets
-    ``discardvisual="false"``, ``fusestatic="false"`` and, if unset, ``meshdir`` = the URDF's
-    folder (so relative mesh files resolve although the XML is parsed from a string).
+    Attributes:
+        xml: the edited URDF text.
+        replaced: ``link: file`` of visual meshes MuJoCo cannot read, replaced by the link's
+            collision geometry.
+        dropped: ``link (visual|collision): file`` of meshes left out (unreadable, and no
+            readable collision geometry to show instead).
+        repaired: links whose inertia or mass was repaired (see the module documentation).
+    """
+
+    xml: str
+    replaced: tuple[str, ...] = ()
+    dropped: tuple[str, ...] = ()
+    repaired: tuple[str, ...] = ()
+
+
+def _mesh_path(filename: str, folder: Path) -> Path:
+    if filename.startswith(PACKAGE_SCHEME):
+        return resolve_package_uri(filename)
+    if filename.startswith("file://"):
+        return Path(filename.removeprefix("file://"))
+    return (folder / filename).resolve()
+
+
+def _readable(element: ET.Element) -> bool:
+    mesh = element.find("geometry/mesh")
+    return mesh is None or Path(mesh.get("filename", "")).suffix.lower() in MESH_FORMATS
+
+
+def _inertia_ok(values: npt.NDArray[np.float64]) -> bool:
+    eig = np.linalg.eigvalsh(values)
+    a, b, c = np.sort(eig)
+    return bool(a > 0.0 and a + b >= c * (1.0 - 1e-9))
+
+
+def _repair_inertial(link: ET.Element, moving: bool) -> bool:
+    """Fix an inertia MuJoCo refuses and a massless moving link; True when changed."""
+    inertial = link.find("inertial")
+    if inertial is None:
+        if not moving:
+            return False
+        inertial = ET.SubElement(link, "inertial")
+        ET.SubElement(inertial, "mass", value=repr(_MIN_MASS))
+        keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+        values = (_MIN_INERTIA,) * 3 + (0.0,) * 3
+        ET.SubElement(inertial, "inertia", {k: repr(v) for k, v in zip(keys, values, strict=True)})
+        return True
+    changed = False
+    mass = inertial.find("mass")
+    if mass is None:
+        mass = ET.SubElement(inertial, "mass", value="0")
+    if moving and not float(mass.get("value", "0")) >= _MIN_MASS:
+        mass.set("value", repr(_MIN_MASS))
+        changed = True
+    inertia = inertial.find("inertia")
+    if inertia is None:
+        inertia = ET.SubElement(inertial, "inertia")
+    get = {k: float(inertia.get(k, "0")) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
+    matrix = np.array(
+        [
+            [get["ixx"], get["ixy"], get["ixz"]],
+            [get["ixy"], get["iyy"], get["iyz"]],
+            [get["ixz"], get["iyz"], get["izz"]],
+        ]
+    )
+    if not _inertia_ok(matrix):
+        value = max(float(np.trace(matrix)) / 3.0, _MIN_INERTIA)
+        for k in ("ixx", "iyy", "izz"):
+            inertia.set(k, repr(value))
+        for k in ("ixy", "ixz", "iyz"):
+            inertia.set(k, "0")
+        changed = True
+    return changed
+
+
+def prepare_urdf(urdf_path: str | Path, *, moving_root: bool = False) -> PreparedUrdf:
+    """The URDF at ``urdf_path`` edited for MuJoCo (see the module documentation).
+
+    Args:
+        urdf_path: the robot's URDF.
+        moving_root: the root link moves (planar base joints are added to it), so it needs a
+            mass.
     """
     path = Path(urdf_path)
     root = ET.parse(path).getroot()
     if root.tag != "robot":
         raise ValueError(f"{path}: not a URDF (root element <{root.tag}>)")
+    folder = path.resolve().parent
+    for mesh in root.iter("mesh"):
+        filename = mesh.get("filename")
+        if filename:
+            mesh.set("filename", str(_mesh_path(filename, folder)))
+    replaced: list[str] = []
+    dropped: list[str] = []
+    repaired: list[str] = []
+    children = {
+        c.get("link", "")
+        for j in root.findall("joint")
+        if j.get("type") not in ("fixed", None)
+        for c in j.findall("child")
+    }
+    links = root.findall("link")
+    for k, link in enumerate(links):
+        name = link.get("name", "")
+        collisions = [c for c in link.findall("collision") if _readable(c)]
+        for kind in ("visual", "collision"):
+            for element in link.findall(kind):
+                if _readable(element):
+                    continue
+                mesh = element.find("geometry/mesh")
+                file = Path(mesh.get("filename", "") if mesh is not None else "")
+                link.remove(element)
+                if kind == "visual" and collisions:
+                    for c in collisions:
+                        visual = ET.SubElement(link, "visual")
+                        for part in c:
+                            visual.append(copy.deepcopy(part))
+                    collisions = []  # shown once
+                    replaced.append(f"{name}: {file.name}")
+                else:
+                    dropped.append(f"{name} ({kind}): {file.name}")
+        # the links whose inertias are repaired: a moving one, or an invalid one anywhere
+        if _repair_inertial(link, name in children or (moving_root and k == 0)):
+            repaired.append(name)
     ext = root.find("mujoco")
     if ext is None:
         ext = ET.SubElement(root, "mujoco")
@@ -105,8 +251,43 @@ def load_urdf_spec(urdf_path: str | Path) -> mujoco.MjSpec:
         compiler = ET.SubElement(ext, "compiler")
     compiler.set("discardvisual", "false")
     compiler.set("fusestatic", "false")
-    compiler.attrib.setdefault("meshdir", str(path.resolve().parent))
-    return mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
+    compiler.attrib.setdefault("meshdir", str(folder))
+    return PreparedUrdf(
+        ET.tostring(root, encoding="unicode"), tuple(replaced), tuple(dropped), tuple(repaired)
+    )
+
+
+def load_urdf_spec(urdf_path: str | Path, *, moving_root: bool = False) -> mujoco.MjSpec:
+    """Parse the URDF into an :class:`mujoco.MjSpec` (edited by :func:`prepare_urdf`).
+
+    An existing ``<mujoco>`` extension element in the URDF is kept; its ``<compiler>`` gets
+    ``discardvisual="false"``, ``fusestatic="false"`` and, if unset, ``meshdir`` = the URDF's
+    folder.
+    """
+    return mujoco.MjSpec.from_string(prepare_urdf(urdf_path, moving_root=moving_root).xml)
+
+
+def _add_planar_base(spec: mujoco.MjSpec, base: AddedBase) -> mujoco.MjsBody:
+    """Slide x, slide y, hinge θ joints on the URDF's root body (named ``base.names``); the
+    root body."""
+    root = spec.worldbody.first_body()
+    if root is None:
+        raise ValueError("the URDF has no link")
+    for name, kind, axis in (
+        (base.names[0], mujoco.mjtJoint.mjJNT_SLIDE, (1.0, 0.0, 0.0)),
+        (base.names[1], mujoco.mjtJoint.mjJNT_SLIDE, (0.0, 1.0, 0.0)),
+        (base.names[2], mujoco.mjtJoint.mjJNT_HINGE, (0.0, 0.0, 1.0)),
+    ):
+        joint = root.add_joint()
+        joint.name = name
+        joint.type = kind
+        joint.axis = axis
+        if kind == mujoco.mjtJoint.mjJNT_SLIDE:
+            joint.range = (-base.range, base.range)
+            joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        else:
+            joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+    return root
 
 
 def _look_at_quat(eye: Sequence[float], target: Sequence[float]) -> npt.NDArray[np.float64]:
@@ -125,7 +306,9 @@ def _look_at_quat(eye: Sequence[float], target: Sequence[float]) -> npt.NDArray[
     return quat
 
 
-def _add_scene(spec: mujoco.MjSpec) -> None:
+def _add_scene(spec: mujoco.MjSpec, carrier: mujoco.MjsBody) -> None:
+    """Floor, sky, light and the cameras; the tracking camera on ``carrier`` (the body the
+    base's θ joint moves, or the root body)."""
     sky = spec.add_texture()
     sky.name = "skybox"
     sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
@@ -169,10 +352,7 @@ def _add_scene(spec: mujoco.MjSpec) -> None:
     spec.visual.headlight.ambient = (0.35, 0.35, 0.35)
     spec.visual.headlight.diffuse = (0.35, 0.35, 0.35)
 
-    base = spec.body("base_link")
-    if base is None:
-        raise ValueError("the URDF has no base_link")
-    track = base.add_camera()
+    track = carrier.add_camera()
     track.name = TRACKING_CAMERA
     track.mode = mujoco.mjtCamLight.mjCAMLIGHT_TRACK
     track.pos = _TRACKING_OFFSET
@@ -200,7 +380,8 @@ def build_spec(
 
     Args:
         urdf_path: the robot's URDF.
-        joints: the real model and vehicle joints to servo (:func:`redundancy.sim.sim_joints`).
+        joints: the real model and base joints to servo, and the planar base to add
+            (:func:`redundancy.sim.sim_joints`).
         timestep: physics timestep [s].
         servo: servo options (only ``effort_limits`` is used here; gains come from
             :func:`build_model`).
@@ -210,8 +391,13 @@ def build_spec(
     if not (timestep > 0.0 and math.isfinite(timestep)):
         raise ValueError(f"timestep must be positive, got {timestep}")
     servo = servo or ServoParams()
-    spec = load_urdf_spec(urdf_path)
-    spec.modelname = spec.modelname or "smartpal5"
+    spec = load_urdf_spec(urdf_path, moving_root=joints.added_base is not None)
+    spec.modelname = spec.modelname or Path(urdf_path).stem
+    carrier = spec.worldbody.first_body()
+    if carrier is None:
+        raise ValueError(f"{urdf_path}: the URDF has no link")
+    if joints.added_base is not None:
+        carrier = _add_planar_base(spec, joints.added_base)
 
     spec.option.timestep = timestep
     spec.option.gravity = (0.0, 0.0, -9.81)
@@ -231,7 +417,10 @@ def build_spec(
     missing = [n for n in names if n not in by_name]
     if missing:
         raise ValueError(f"{urdf_path}: joints missing from the URDF: {missing}")
-    for name in names:
+    if joints.base is not None and joints.added_base is None:  # the URDF's own base joints
+        carrier = by_name[joints.base[2]].parent
+    held = [name for name, _ in joints.held if name in by_name]
+    for name in (*names, *held):
         joint = by_name[name]
         if not servo.effort_limits:
             joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE
@@ -241,7 +430,7 @@ def build_spec(
         act.target = name
         act.set_to_position(kp=1.0, kv=0.0)
 
-    _add_scene(spec)
+    _add_scene(spec, carrier)
     return spec
 
 
