@@ -323,13 +323,16 @@ def warm_up(component: Any) -> None:
     receives data. The component itself is not touched."""
     import numpy as np
 
+    from redundancy.model import load_robot
     from redundancy.model.ports import TimedDoubleSeq, port_catalog, validate
 
+    robot = getattr(component, "robot", None)  # the sample components' robot parameter
+    catalog = port_catalog(load_robot(robot) if isinstance(robot, str) else None)
     try:
-        ports = port_catalog().ports(type(component).__name__)
+        ports = catalog.ports(type(component).__name__)
     except KeyError:
         try:
-            ports = port_catalog().ports(component.name)
+            ports = catalog.ports(component.name)
         except KeyError:
             return
     for name in component.in_ports:

@@ -16,6 +16,10 @@ planner has finished, with a progress bar, and writes into DIR:
 A table of the phases is printed at the end. Exit status: 0 when every phase passed, 1 when a
 phase failed or a component entered its error state, 2 for a bad scenario or system file.
 
+``--robot NAME|FILE`` runs the system on another robot (a shipped name or a robot file; the
+system file's ``robot`` parameter, default SmartPal5): the bundled scenario names then mean the
+scenario generated for that robot (written to ``DIR/scenario.yaml``).
+
 ``--distributed`` runs every component in its own process over DDS instead (in real time; the
 supervisor observes the ports and writes the same outputs, ``summary.json`` with
 ``transport: "dds"`` and ``processes``): :mod:`redundancy.apps.run_distributed`.
@@ -105,7 +109,10 @@ class RunOptions:
     """What :func:`run_scenario` does.
 
     Attributes:
-        scenario: a bundled scenario name (``"default"``, ``"short"``) or a file path.
+        scenario: a bundled scenario name (``"default"``, ``"short"``; on a robot other than
+            SmartPal5 the scenario generated for it) or a file path.
+        robot: the robot (a shipped name or a robot file): the system file's ``robot``
+            parameter; ``None``: the system file's (SmartPal5).
         out: the output folder; ``None`` writes nothing (benchmarks).
         period_s: control period [s]; ``None``: the system file's (0.01 s).
         video: render ``video.mp4``.
@@ -131,6 +138,7 @@ class RunOptions:
     """
 
     scenario: str = "default"
+    robot: str | None = None
     out: Path | None = None
     period_s: float | None = None
     video: bool = True
@@ -182,6 +190,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--out", required=True, type=Path, metavar="DIR", help="output folder (created)"
+    )
+    parser.add_argument(
+        "--robot",
+        default=None,
+        metavar="NAME|FILE",
+        help="the robot: a shipped name (smartpal5, tiago_dual, pr2, tiago_pro) or a robot "
+        "file (default: the system file's, smartpal5); on another robot than SmartPal5 the "
+        "bundled scenario names are the scenario generated for it",
     )
     parser.add_argument("--no-video", action="store_true", help="do not render video.mp4")
     parser.add_argument(
@@ -253,6 +269,7 @@ def run(args: argparse.Namespace) -> int:
     )
     options = RunOptions(
         scenario=scenario,
+        robot=args.robot,
         out=args.out,
         period_s=args.period,
         video=not args.no_video,
@@ -293,19 +310,41 @@ def run_scenario(options: RunOptions, echo: Echo = _echo) -> RunResult:
     """
     import redundancy.components  # noqa: F401  (registers the component types; sets MUJOCO_GL)
     from redundancy.components.scenario import ScenarioError, load_scenario, scenario_path
+    from redundancy.model import RobotFileError, load_robot
     from redundancy.rtc import SystemFileError, read_system_file
 
     try:
-        scenario = load_scenario(options.scenario)
-        path = scenario_path(options.scenario)
-        description = _with_overrides(read_system_file(options.system_file), options, path)
+        given = {"robot": robot_spec(options.robot)} if options.robot is not None else None
+        description = read_system_file(options.system_file, given)
+        robot = load_robot(str(description.parameters.get("robot", "smartpal5")))
+        scenario = load_scenario(options.scenario, robot)
+        generated = scenario.file.startswith("<")
+        path = Path(options.scenario) if generated else scenario_path(options.scenario)
+        description = _with_overrides(description, options, path)
+        if generated and options.out is not None:  # what the planner plays, for the user
+            options.out.mkdir(parents=True, exist_ok=True)
+            from redundancy.components.scenario_generate import generate_scenario
+
+            (options.out / "scenario.yaml").write_text(
+                generate_scenario(robot, options.scenario), encoding="utf-8"
+            )
         if options.distributed:
             return _run_distributed(options, scenario, description, echo)
         session = _Session(options, scenario, description, echo)
-    except (ScenarioError, SystemFileError, SystemMismatchError) as error:
+    except (ScenarioError, SystemFileError, SystemMismatchError, RobotFileError) as error:
         echo(f"redundancy run: {error}")
         return RunResult({}, [], 2)
     return session.run()
+
+
+def robot_spec(text: str) -> str:
+    """A ``--robot`` value as every process reads it: a shipped name as it is, a robot file as
+    an absolute path (the distributed processes may run elsewhere)."""
+    from redundancy.model import shipped_robots
+
+    if text in shipped_robots():
+        return text
+    return str(Path(text).resolve())
 
 
 def _run_distributed(
@@ -445,6 +484,8 @@ class _Report:
         from redundancy.apps.report.summary import build_summary
 
         fields: dict[str, Any] = {
+            "robot": self.robot.name,
+            "robot_file": str(self.robot.source),
             "scenario": self.scenario.name,
             "scenario_file": str(self.scenario.file),
             "simulator_mode": simulator_mode,
@@ -537,7 +578,8 @@ class _Report:
         echo("")
         rtf = summary.get("realtime_factor")
         echo(
-            f"{summary['scenario']}: {summary['simulated_s']:.2f} s simulated in "
+            f"{summary['robot']}, {summary['scenario']}: {summary['simulated_s']:.2f} s "
+            "simulated in "
             f"{summary['wall_s']:.2f} s ({rtf}× real time) at a {self.period_s * 1e3:g} ms "
             f"period, {sum(r.passed for r in results)}/{len(results)} phases passed"
         )
@@ -580,7 +622,7 @@ class _Session(_Report):
         self.planner: Planner = _one(self.system, Planner)
         self.simulator: SimulatorComponent = _one(self.system, SimulatorComponent)
         self.controller: SmartPalController = _one(self.system, SmartPalController)
-        self.robot = self.simulator.robot
+        self.robot = self.simulator.description
         self.xyzr_layout = self.core.layouts["xyzR_out"]
         self.core_config = self.core.core.config
         self._set_initial_configuration()
@@ -610,7 +652,7 @@ class _Session(_Report):
         assert plan is not None, "the planner compiles its scenario in on_initialize"
         timeline = Timeline(self.core.state_layout, plan.phases)
         vehicle: list[tuple[float, float, float]] = []
-        limit_changes: list[LimitChange] = [LimitChange(0.0, self.core.core.limits)]
+        limit_changes: list[LimitChange] = [LimitChange(0.0, self.core.core.limits_by_axis)]
         log = self._open_log(out)
         if log is not None:
             context.add_step_listener(log)
@@ -709,8 +751,9 @@ class _Session(_Report):
                         payload = {"index": index, **dataclasses.asdict(info)}
                         log.event(planner.name, "phase", payload, now)
             vehicle.append(simulator.vehicle_pose)
-            if core.limits is not limit_changes[-1].limits:
-                limit_changes.append(LimitChange(now, core.limits))
+            limits = core.limits_by_axis
+            if limits != limit_changes[-1].limits:
+                limit_changes.append(LimitChange(now, limits))
             if planner.finished or any(c.state.name == "ERROR" for c in components):
                 context.stop()
 
@@ -720,16 +763,20 @@ class _Session(_Report):
         if out is None or not self.options.log:
             return None
         from redundancy.apps.report.mcap_log import McapLog
+        from redundancy.model.ports import port_catalog
 
         log = McapLog(
             out / "log.mcap",
             self.system,
             metadata={
+                "robot": self.robot.name,
+                "robot_file": str(self.robot.source),
                 "scenario": str(self.scenario.file),
                 "control_period_s": repr(self.period_s),
                 "transport": self.transport,
             },
-            layouts=extra_layouts(self.system.components),
+            catalog=port_catalog(self.robot),
+            layouts=extra_layouts(self.system.components, self.robot),
         )
         self.files.append(log.path)
         return log
@@ -799,7 +846,7 @@ def show_progress(bar: Any, now: float, phase: str) -> None:
     bar.refresh()
 
 
-def extra_layouts(components: Sequence[Component]) -> dict[str, Any]:
+def extra_layouts(components: Sequence[Component], robot: Any = None) -> dict[str, Any]:
     """Layouts of the ports that the catalog does not know (``state_out``, ``phase_out``,
     ``vehicle_out``), by ``'Component.port'``, for the log's ``fields``."""
     from redundancy.components.core_component import RedundancySolutionCoreComponent
@@ -812,7 +859,7 @@ def extra_layouts(components: Sequence[Component]) -> dict[str, Any]:
         SimulatorComponent: "Simulator",
     }
     types = {c.name: kind for c in components for cls, kind in kinds.items() if isinstance(c, cls)}
-    return layouts_by_type(types)
+    return layouts_by_type(types, robot)
 
 
 def layouts_by_type(types: Mapping[str, str], robot: Any = None) -> dict[str, Any]:

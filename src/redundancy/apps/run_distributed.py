@@ -70,7 +70,7 @@ from redundancy.components.controller import SmartPalController
 from redundancy.components.core_component import state_layout
 from redundancy.components.scenario_plan import Plan, compile_plan
 from redundancy.core import CoreConfig, RedundancySolutionCore
-from redundancy.model import load_robot
+from redundancy.model import DEFAULT_ROBOT, load_robot
 from redundancy.model.ports import port_catalog
 from redundancy.rtc import ComponentState, ConnectorPolicy, InPort, LiveClock, SystemDescription
 from redundancy.rtc.dds import STATE_CODES, STATE_PORT, DdsOptions, DdsTransport, monitor
@@ -215,7 +215,7 @@ class DistributedSession(_Report):
         self.names = _names_by_type(description)
         self.period_s = float(description.period_s)
         self.transport = "dds"
-        self.robot = load_robot()
+        self.robot = load_robot(str(description.parameters.get("robot", DEFAULT_ROBOT)))
         self.xyzr_layout = port_catalog(self.robot).layout("RedundancySolutionCore", "xyzR_out")
         self.core_config = CoreConfig()
         self.files: list[Path] = []
@@ -482,12 +482,13 @@ class DistributedSession(_Report):
         """The ranges of the scenario's ``setRedundantAxesLimit`` calls, in force from the
         first cycle of their phase (a scratch core validates them as the real one did)."""
         scratch = RedundancySolutionCore(robot=self.robot)
-        changes = [LimitChange(timeline.time[0] if timeline.rows else 0.0, scratch.limits)]
+        start = timeline.time[0] if timeline.rows else 0.0
+        changes = [LimitChange(start, scratch.limits_by_axis)]
         for info, planned in zip(timeline.phases, self.plan.phases, strict=False):
             for call in planned.calls:
                 getattr(scratch, call.operation)(*call.args)
-            if scratch.limits is not changes[-1].limits:
-                changes.append(LimitChange(info.start_s, scratch.limits))
+            if scratch.limits_by_axis != changes[-1].limits:
+                changes.append(LimitChange(info.start_s, scratch.limits_by_axis))
         return changes
 
     def _vehicle(
@@ -554,7 +555,10 @@ class DistributedSession(_Report):
             out / "log.mcap",
             list(ports),
             self.description,
+            catalog=port_catalog(self.robot),
             metadata={
+                "robot": self.robot.name,
+                "robot_file": str(self.robot.source),
                 "scenario": str(self.scenario.file),
                 "control_period_s": repr(self.period_s),
                 "transport": self.transport,

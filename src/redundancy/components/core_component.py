@@ -97,7 +97,14 @@ from redundancy.core.types import (
 )
 from redundancy.model import RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog
-from redundancy.rtc import Component, InPort, OutPort, Parameter, register_component
+from redundancy.rtc import (
+    Component,
+    InPort,
+    OutPort,
+    Parameter,
+    ParameterError,
+    register_component,
+)
 
 from .input_guard import guard_in_ports
 from .staleness import StaleWatch, max_age_parameter
@@ -261,6 +268,7 @@ class RedundancySolutionCoreComponent(Component):
         warm_up_s: how long the warm-up of ``on_initialize`` took [s] (0 without one).
     """
 
+    robot = Parameter(str, "smartpal5", "robot description: a shipped name or a robot file")
     period_s = Parameter(float, 0.01, "control period [s]: the core's dt", convert=_positive)
     warn_interval_s = Parameter(
         float, 1.0, "least system time between two rejection warnings [s]", convert=_positive
@@ -276,9 +284,6 @@ class RedundancySolutionCoreComponent(Component):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.core: ObservedCore = ObservedCore(period=self.period_s)
-        layouts = port_catalog(self.core.robot).ports("RedundancySolutionCore")
-        self.layouts = layouts
         self.q_cur_in = self.add_in_port("q_cur_in", TimedDoubleSeq)
         self.xyzR_in = self.add_in_port("xyzR_in", TimedDoubleSeq)
         self.redun_ref_in = self.add_in_port("redun_ref_in", TimedDoubleSeq)
@@ -287,10 +292,11 @@ class RedundancySolutionCoreComponent(Component):
         self.redun_cur_out = self.add_out_port("redun_cur_out", TimedDoubleSeq)
         self.status_out = self.add_out_port("status_out", TimedDoubleSeq)
         self.state_out = self.add_out_port("state_out", TimedDoubleSeq)
+        self.core: ObservedCore = ObservedCore(period=self.period_s)
         self.toRedundancy = self.add_provided_service("toRedundancy", INTERFACE, self.core)
-        guard_in_ports(self, layouts)
+        self._robot_for = self.robot
+        self._use(self.core)
         self._in_ports_guarded = (self.q_cur_in, self.xyzR_in, self.redun_ref_in)
-        self.state_layout = state_layout(self.core.robot)
         ports: dict[str, InPort[Any] | OutPort[Any]] = {
             "xyzR_out": self.xyzR_out,
             "xyzR_in": self.xyzR_in,
@@ -299,10 +305,6 @@ class RedundancySolutionCoreComponent(Component):
             "q_ref_out": self.q_ref_out,
         }
         self._state_sources = [(name, ports[name]) for name in STATE_BLOCKS]
-        blocks = self.state_layout.blocks
-        self._state_sizes = {name: blocks[name].stop - blocks[name].start for name in blocks}
-        self._state_missing = {name: (math.nan,) * n for name, n in self._state_sizes.items()}
-        self._placeholder = self._placeholder_targets()
         self.last_output: CycleOutput | None = None
         self.rejected_cycles = 0
         self.bootstrap_cycles = 0
@@ -315,6 +317,33 @@ class RedundancySolutionCoreComponent(Component):
             "keeping the last command",
         )
         """The inputs' staleness: ``cycles`` held, ``episodes``."""
+
+    def _use(self, core: ObservedCore) -> None:
+        """Serve ``core`` (of the ``robot`` parameter's robot): layouts, guards, state layout."""
+        self.core = core
+        self.toRedundancy.implementation = core
+        self.layouts = port_catalog(core.robot).ports("RedundancySolutionCore")
+        guard_in_ports(self, self.layouts)
+        self.state_layout = state_layout(core.robot)
+        blocks = self.state_layout.blocks
+        self._state_sizes = {name: blocks[name].stop - blocks[name].start for name in blocks}
+        self._state_missing = {name: (math.nan,) * n for name, n in self._state_sizes.items()}
+        self._placeholder = self._placeholder_targets()
+
+    def configure(self, values: Mapping[str, object]) -> None:
+        """As :meth:`Component.configure`; a new ``robot`` builds the core of that robot now
+        (before the ports are connected; a bad robot file is a :class:`ParameterError`)."""
+        spec = values.get("robot")
+        robot: RobotDescription | None = None
+        if isinstance(spec, str) and spec != self._robot_for:
+            try:
+                robot = load_robot(spec)
+            except ValueError as error:  # RobotFileError: file, line, key
+                raise ParameterError(f"{self.name}: robot: {error}") from None
+        super().configure(values)
+        if robot is not None:
+            self._robot_for = self.robot
+            self._use(ObservedCore(period=self.period_s, robot=robot))
 
     def _placeholder_targets(self) -> np.ndarray:
         """Valid ``xyzR_in`` values (identity rotations at the origin) for the first start-up

@@ -10,9 +10,11 @@ all :class:`~redundancy.model.ports.TimedDoubleSeq`:
   from where it was: it has paused while no clock value arrived;
 * out ``plan_rarm_out``, ``plan_larm_out`` — final control-point target of a hand, 13 values:
   x, y, z [mm] in the original frame O, rotation row-major, interpolation time [s];
-* out ``plan_odv_out`` — vehicle final target in O: x, y [mm], θ [deg], time [s];
+* out ``plan_odv_out`` — the base's final target in O: x, y [mm], θ [deg], time [s] (a fixed
+  base: the time only);
 * out ``plan_relbow_out``, ``plan_lelbow_out`` — elbow angle ψ [deg], time [s];
-* out ``plan_waist_out`` — waist rx (dummy), ry, rz (dummy) [deg], time [s];
+* out ``plan_waist_out`` — the torso axes (SmartPal5: waist rx (dummy), ry, rz (dummy) [deg]),
+  time [s];
 * out ``phase_out`` — the planner's progress, for observers (``run --distributed``): phase index
   (−1 before the first), the trajectory's clock it acted on [s], finished (1/0), service calls
   made so far, calls rejected so far (:data:`PHASE_LAYOUT`); written every cycle that has a
@@ -32,10 +34,12 @@ system before anything runs.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
+from ..model import load_robot
 from ..model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
 from ..rtc import Component, Parameter, RequiredService, ServiceUnavailable, register_component
 from ..rtc.ports import OutPort
@@ -68,11 +72,13 @@ class RedundancyConfig(Protocol):
 
     def select_mode(self, mode: int, type: int, is_hold_other_arm: bool) -> ReturnID: ...
 
-    def select_redundancy(self, redundancy: RedundantAxesMask) -> ReturnID: ...
+    def select_redundancy(self, redundancy: RedundantAxesMask | Mapping[str, bool]) -> ReturnID: ...
 
     def set_control_point_offset(self, type: int, offset: Any) -> ReturnID: ...
 
-    def set_redundant_axes_limit(self, limit: RedundantLimit) -> ReturnID: ...
+    def set_redundant_axes_limit(
+        self, limit: RedundantLimit | Mapping[str, tuple[float, float]]
+    ) -> ReturnID: ...
 
     def reset_original_frame(self) -> ReturnID: ...
 
@@ -107,10 +113,12 @@ class Planner(Component):
     playing: index, name, function, type, mode, start_s), :attr:`records` (when each phase
     started), :attr:`finished`, :attr:`scenario_time_s`, :attr:`rejected`."""
 
+    robot = Parameter(str, "smartpal5", "robot description: a shipped name or a robot file")
     scenario = Parameter(
         str,
         "default",
-        "scenario file path, or a bundled scenario name (default, short)",
+        "scenario file path, or a bundled scenario name (default, short; on a robot other "
+        "than SmartPal5: the scenario generated for it)",
     )
 
     def __init__(self, name: str = "Planner") -> None:
@@ -151,10 +159,13 @@ class Planner(Component):
     def on_initialize(self) -> None:
         """Load, check and compile the scenario (a
         :class:`~redundancy.components.scenario.ScenarioError` stops the system)."""
-        self.load(load_scenario(self.scenario))
+        self.load(self._read())
+
+    def _read(self) -> Scenario:
+        return load_scenario(self.scenario, load_robot(self.robot))
 
     def load(self, scenario: Scenario) -> None:
-        """Play ``scenario`` (already checked) from the next activation."""
+        """Play ``scenario`` (already checked, for its robot) from the next activation."""
         self.plan = compile_plan(scenario)
         self._loaded_for = self.scenario
         self._restart()
@@ -168,7 +179,7 @@ class Planner(Component):
                 "service calls have no provider"
             )
         if self.plan is None or self._loaded_for != self.scenario:
-            self.load(load_scenario(self.scenario))
+            self.load(self._read())
         self._restart()
 
     def on_reset(self) -> None:

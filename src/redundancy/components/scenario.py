@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..core.service_forms import has_idl_axes
 from ..core.types import IDL_FIELDS, LimitValue, Mode, RedundantAxesMask, RightLeft
 from ..model import RobotDescription, load_robot
 from ..rtc.errors import SourceLocation
@@ -151,8 +152,10 @@ class PhaseSpec:
 
     ``start_s`` is its start on the trajectory module's clock [s] (the sum of the durations
     before it). ``redundancy`` is the mask ``selectRedundancy`` receives at its start (functions
-    1–3; None for 4 and 5, which ignore it), ``limits`` the ranges it lists (port units; the
-    other axes keep the robot model's limits). ``hands``, ``vehicle``, ``elbows`` (by arm name)
+    1–3; None for 4 and 5, which ignore it): the IDL's :class:`RedundantAxesMask` on SmartPal5,
+    whose axes it names, else ``{axis: bool}`` for every redundant axis of the robot (axes the
+    file leaves out: true); ``limits`` the ranges it lists (port units; the other axes keep the
+    robot model's limits). ``hands``, ``vehicle``, ``elbows`` (by arm name)
     and ``waist`` are the targets the file gives."""
 
     index: int
@@ -163,7 +166,7 @@ class PhaseSpec:
     hold_other_arm: bool
     duration_s: float
     start_s: float
-    redundancy: RedundantAxesMask | None
+    redundancy: RedundantAxesMask | Mapping[str, bool] | None
     limits: Mapping[str, LimitValue]
     offsets: tuple[OffsetSpec, ...]
     reset_original_frame: bool
@@ -250,9 +253,18 @@ def scenario_path(source: str | Path) -> Path:
 
 
 def load_scenario(source: str | Path, robot: RobotDescription | None = None) -> Scenario:
-    """Read and check a scenario: a bundled name (``"default"``, ``"short"``) or a file path.
+    """Read and check a scenario: a bundled name (``"default"``, ``"short"``) or a file path,
+    for ``robot`` (default: SmartPal5). The bundled files are SmartPal5's: on any other robot a
+    bundled name is the scenario generated for it
+    (:func:`~redundancy.components.scenario_generate.generate_scenario`).
 
     Raises :class:`ScenarioError` listing every problem, each at its ``file:line:column``."""
+    from .scenario_generate import GENERATED, generate_scenario, is_default_robot
+
+    text_source = str(source)
+    if robot is not None and text_source in GENERATED and not is_default_robot(robot):
+        name = f"<{text_source} scenario generated for {robot.name}>"
+        return parse_scenario(generate_scenario(robot, text_source), name, robot)
     path = scenario_path(source)
     try:
         text = path.read_text(encoding="utf-8")
@@ -472,6 +484,17 @@ class _Builder:
             if "waist" in raw
             else None
         )
+        if waist is not None:
+            moving = [n for n in self.robot.torso_names if not self.robot.is_dummy(n)]
+            unit = self.robot.slot(moving[0]).unit if moving else None
+            if unit != "deg":
+                what = f"{moving[0]} is in {unit}" if moving else "it has no moving torso axis"
+                self.error(
+                    (*path, "waist"),
+                    f"waist: ry_deg targets the first moving torso axis in degrees; on "
+                    f"{self.robot.name} {what}",
+                    key=True,
+                )
         if len(self.problems) > n_before:
             return None
         return PhaseSpec(
@@ -497,8 +520,17 @@ class _Builder:
 
     def _mask(
         self, raw: dict[str, Any], path: DocPath, function: int, fname: str
-    ) -> RedundantAxesMask | None:
+    ) -> RedundantAxesMask | Mapping[str, bool] | None:
         given: dict[str, bool] = raw.get("redundancy", {})
+        names = self.robot.redundant_names
+        unknown = [str(k) for k in given if k not in names]
+        for key in unknown:
+            where = path_text((*path, "redundancy"))
+            self.problems.append(
+                Problem(self.locs.key((*path, "redundancy", key)), key_problem(key, names, where))
+            )
+        if unknown:
+            return None
         if "redundancy" in raw and function in (4, 5):
             self.error(
                 (*path, "redundancy"),
@@ -522,7 +554,9 @@ class _Builder:
                 "function 2 moves with chosen redundant axes: expected a 'redundancy' mapping "
                 "(e.g. {vehicle_x: false, vehicle_y: false})",
             )
-        return RedundantAxesMask(**{_AXIS_FIELD[a]: bool(v) for a, v in given.items()})
+        if has_idl_axes(self.robot):
+            return RedundantAxesMask(**{_AXIS_FIELD[a]: bool(v) for a, v in given.items()})
+        return MappingProxyType({n: bool(given.get(n, True)) for n in names})
 
     def _limits(
         self, raw: dict[str, Any], path: DocPath, function: int, fname: str
@@ -538,8 +572,24 @@ class _Builder:
             )
             return {}
         out: dict[str, LimitValue] = {}
+        names = self.robot.redundant_names
         for axis, bounds in raw["limits"].items():
+            lpath: DocPath = (*path, "limits", axis)
+            if axis not in names:
+                where = path_text((*path, "limits"))
+                self.problems.append(
+                    Problem(self.locs.key(lpath), key_problem(str(axis), names, where))
+                )
+                continue
             unit = self.robot.redundant[self.robot.redundant_index(axis)].unit
+            wanted = (f"lower_{unit}", f"upper_{unit}")
+            if set(bounds) != set(wanted):
+                self.error(
+                    lpath,
+                    f"{axis} is in {unit}: expected {{{wanted[0]}: …, {wanted[1]}: …}}, got "
+                    f"{{{', '.join(str(k) for k in bounds)}}}",
+                )
+                continue
             lower, upper = float(bounds[f"lower_{unit}"]), float(bounds[f"upper_{unit}"])
             if lower > upper:
                 self.error(

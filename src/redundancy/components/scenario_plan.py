@@ -27,14 +27,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from ..core.core import RedundancySolutionCore
-from ..core.types import IDL_FIELDS, LimitValue, Mode, RedundantAxesMask, RedundantLimit, RightLeft
+from ..core.service_forms import has_idl_axes
+from ..core.types import Mode, RedundantAxesMask, RedundantLimit, RightLeft
 from ..kinematics import Kinematics
 from ..model import RobotDescription
 from ..model.ports import PortLayout, port_catalog, pose_to_final_target, transform_to_hg_matrix
@@ -191,7 +192,11 @@ class _Belief:
         self.waist = float(q[robot.index(self.waist_axis)]) if self.waist_axis else 0.0
         self.waist_initial = self.waist
         self.base_names = robot.base_names
-        vx, vy, vt = (float(q[robot.index(n)]) for n in self.base_names)
+        vx, vy, vt = (
+            (float(q[robot.index(n)]) for n in self.base_names)
+            if robot.base_names
+            else (0.0, 0.0, 0.0)
+        )
         self.vehicle_initial_odom = _planar(vx, vy, vt)
         self.vehicle = (vx, vy, vt)  # in O
         self.o_in_odom = np.eye(4)  # frame O in the odometry frame
@@ -234,13 +239,21 @@ def compile_plan(scenario: Scenario, robot: RobotDescription | None = None) -> P
     catalog = port_catalog(robot)
     layouts = {port: catalog.layout(PLANNER, port) for port in TARGET_PORTS}
     belief = _Belief(scenario, robot)
-    default_limits = RedundancySolutionCore(robot=robot).default_limits()
+    default_limits = RedundancySolutionCore(robot=robot).default_limits_by_axis()
+    idl = has_idl_axes(robot)  # SmartPal5: the IDL structures; any other robot: named forms
     phases: list[PlannedPhase] = []
     expected: list[Matrix] = []
     for spec in scenario.phases:
         calls = [ServiceCall("select_mode", (spec.mode, spec.type, spec.hold_other_arm))]
         if spec.mode == Mode.CP:
-            mask = spec.redundancy if spec.redundancy is not None else RedundantAxesMask()
+            mask: RedundantAxesMask | dict[str, bool]
+            if idl:
+                given = spec.redundancy
+                mask = given if isinstance(given, RedundantAxesMask) else RedundantAxesMask()
+            else:
+                mask = {n: True for n in robot.redundant_names}
+                if isinstance(spec.redundancy, Mapping):
+                    mask.update(spec.redundancy)
             calls.append(ServiceCall("select_redundancy", (mask,)))
         for off in spec.offsets:
             T = _pose(off.xyz_mm, off.rotation)
@@ -250,9 +263,13 @@ def compile_plan(scenario: Scenario, robot: RobotDescription | None = None) -> P
             for arm in ARM_OF_TYPE[off.type]:
                 belief.set_offset(arm, T)
         if spec.mode == Mode.CP:
-            calls.append(
-                ServiceCall("set_redundant_axes_limit", (_limits(default_limits, spec.limits),))
+            limits = {**default_limits, **spec.limits}
+            argument: RedundantLimit | dict[str, tuple[float, float]] = (
+                RedundantLimit.from_axes(limits)
+                if idl
+                else {n: (v.lower, v.upper) for n, v in limits.items()}
             )
+            calls.append(ServiceCall("set_redundant_axes_limit", (argument,)))
         if spec.reset_original_frame:
             calls.append(ServiceCall("reset_original_frame"))
             belief.reset_frame()
@@ -275,11 +292,6 @@ def compile_plan(scenario: Scenario, robot: RobotDescription | None = None) -> P
         )
         expected.append(np.stack([belief.cp[a] for a in belief.arms]))
     return Plan(scenario, tuple(phases), tuple(expected))
-
-
-def _limits(defaults: RedundantLimit, given: Mapping[str, LimitValue]) -> RedundantLimit:
-    field_of = {axis: name for name, (_, axis) in IDL_FIELDS.items()}
-    return replace(defaults, **{field_of[axis]: value for axis, value in given.items()})
 
 
 def _implied_time(spec: PhaseSpec) -> float:
@@ -372,6 +384,6 @@ def _vehicle(
         )
         belief.vehicle = (x, y, theta)
     x, y, theta = belief.vehicle
-    values = dict(zip(belief.base_names, (x, y, theta), strict=True))
+    values = dict(zip(belief.base_names, (x, y, theta), strict=False))  # fixed: time only
     values["time"] = time_s
     return "plan_odv_out", _final(layout, values)

@@ -7,6 +7,12 @@ Every error is a :class:`~redundancy.rtc.errors.SystemFileError` starting with
 ``file:line:column:``. The format is documented in ``docs/rtc.md``.
 
 Numbers such as ``1e-3`` are read as floats (plain YAML 1.1 would read a string).
+
+**Parameters.** A top-level ``parameters:`` mapping declares the file's own parameters with their
+defaults (``parameters: {robot: smartpal5}``); a component's config value ``${robot}`` (the
+whole string) takes the parameter's value, ``"file_${robot}.yaml"`` has it substituted as text.
+The reader of the file may set them (:func:`read_system_file` ``parameters=``; ``redundancy run
+--robot``); an unknown name, or a ``${name}`` no parameter declares, is an error at its line.
 """
 
 from __future__ import annotations
@@ -115,6 +121,8 @@ class SystemDescription:
     context: ContextKind
     transport: str
     transport_location: SourceLocation | None = None
+    parameters: dict[str, Any] = field(default_factory=dict)
+    """The file's parameters with the values they were read with (defaults or given)."""
 
 
 _Entries = dict[str, tuple[yaml.Node, yaml.Node]]
@@ -346,8 +354,58 @@ def _execution(
     return order, period_s, context
 
 
+_REFERENCE = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
+
+
+def _parameters(reader: _Reader, node: yaml.Node | None, given: dict[str, Any]) -> dict[str, Any]:
+    """The declared parameters (defaults from ``node``) overridden by ``given``."""
+    values: dict[str, Any] = {}
+    if node is not None:
+        if not isinstance(node, yaml.MappingNode):
+            raise reader.error(
+                node,
+                f"expected 'parameters' (a mapping of name: default), got {reader.describe(node)}",
+            )
+        for key_node, value_node in node.value:
+            name = reader.name(key_node, "parameter name")
+            value = reader.value(value_node)
+            if isinstance(value, dict | list):
+                raise reader.error(value_node, f"parameter {name!r}: expected a single value")
+            values[name] = value
+    unknown = sorted(set(given) - set(values))
+    if unknown:
+        known = ", ".join(values) or "none"
+        where = reader.at(node) if node is not None else SourceLocation(reader.file, 1, 1)
+        raise SystemFileError(
+            f"unknown system parameter {unknown[0]!r} (the file declares: {known})", where
+        )
+    values.update(given)
+    return values
+
+
+def _substitute(value: Any, parameters: dict[str, Any], location: SourceLocation) -> Any:
+    """``value`` with its ``${name}`` references replaced (recursively in lists and maps)."""
+    if isinstance(value, list):
+        return [_substitute(v, parameters, location) for v in value]
+    if isinstance(value, dict):
+        return {k: _substitute(v, parameters, location) for k, v in value.items()}
+    if not isinstance(value, str) or "${" not in value:
+        return value
+    for name in _REFERENCE.findall(value):
+        if name not in parameters:
+            known = ", ".join(parameters) or "none"
+            raise SystemFileError(
+                f"${{{name}}}: no such system parameter (the file declares: {known})", location
+            )
+    whole = _REFERENCE.fullmatch(value)
+    if whole is not None:
+        return parameters[whole.group(1)]
+    return _REFERENCE.sub(lambda m: str(parameters[m.group(1)]), value)
+
+
 _OPTIONAL_TOP_KEYS = (
     "name",
+    "parameters",
     "description",
     "transport",
     "data_connections",
@@ -356,8 +414,11 @@ _OPTIONAL_TOP_KEYS = (
 )
 
 
-def parse_system(text: str, file: str = "<string>") -> SystemDescription:
-    """Parse the text of a system file; ``file`` names it in error messages."""
+def parse_system(
+    text: str, file: str = "<string>", parameters: dict[str, Any] | None = None
+) -> SystemDescription:
+    """Parse the text of a system file; ``file`` names it in error messages; ``parameters``
+    set the file's declared parameters (the others keep their defaults)."""
     loader = _Loader(text)
     try:
         try:
@@ -375,7 +436,13 @@ def parse_system(text: str, file: str = "<string>") -> SystemDescription:
             )
         reader = _Reader(loader, file)
         entries = reader.mapping(root, "the system file", ("components",), _OPTIONAL_TOP_KEYS)
+        declared = entries["parameters"][1] if "parameters" in entries else None
+        values = _parameters(reader, declared, dict(parameters or {}))
         components = _components(reader, entries["components"][1])
+        for spec in components.values():
+            for key, value in spec.config.items():
+                where = spec.config_locations.get(key, spec.location)
+                spec.config[key] = _substitute(value, values, where)
         data = (
             _data_connections(reader, entries["data_connections"][1], components)
             if "data_connections" in entries
@@ -412,16 +479,19 @@ def parse_system(text: str, file: str = "<string>") -> SystemDescription:
             context=context,
             transport=transport,
             transport_location=transport_location,
+            parameters=values,
         )
     finally:
         loader.dispose()
 
 
-def read_system_file(path: str | Path) -> SystemDescription:
-    """Read and parse the system file at ``path``."""
+def read_system_file(
+    path: str | Path, parameters: dict[str, Any] | None = None
+) -> SystemDescription:
+    """Read and parse the system file at ``path`` (``parameters``: see :func:`parse_system`)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise SystemFileError(f"cannot read system file {str(path)!r}: {error.strerror}") from None
-    return parse_system(text, str(path))
+    return parse_system(text, str(path), parameters)

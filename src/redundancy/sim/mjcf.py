@@ -228,8 +228,8 @@ def prepare_urdf(urdf_path: str | Path, *, moving_root: bool = False) -> Prepare
             for element in link.findall(kind):
                 if _readable(element):
                     continue
-                mesh = element.find("geometry/mesh")
-                file = Path(mesh.get("filename", "") if mesh is not None else "")
+                found = element.find("geometry/mesh")
+                file = Path(found.get("filename", "") if found is not None else "")
                 link.remove(element)
                 if kind == "visual" and collisions:
                     for c in collisions:

@@ -18,7 +18,7 @@ k-th cycle; the figures of ``summary.json`` use every cycle).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from redundancy.apps.report.metrics import CycleErrors, PhaseResult, RunData, Tolerances
-from redundancy.core import RedundantLimit
+from redundancy.core.types import LimitValue
 from redundancy.model import RobotDescription
 from redundancy.model.ports import PortLayout
 
@@ -39,10 +39,10 @@ MAX_POINTS = 20_000
 
 @dataclass(frozen=True)
 class LimitChange:
-    """The redundant-axis ranges in force from ``time_s`` [s] on (port units)."""
+    """The redundant-axis ranges in force from ``time_s`` [s] on, by axis name (port units)."""
 
     time_s: float
-    limits: RedundantLimit
+    limits: Mapping[str, LimitValue]
 
 
 def _pyplot() -> Any:
@@ -163,7 +163,7 @@ def write_plots(
         ax.plot(t, data.redun_ref[sl, idx[axis]], lw=0.8, ls="--", label="target")
         bounds: list[float] = []
         for k, change in enumerate(limit_changes):
-            value = change.limits.by_axis()[axis]
+            value = change.limits[axis]
             span = [times[k], times[k + 1]]
             for bound in (value.lower, value.upper):
                 ax.plot(span, [bound, bound], color="r", lw=0.8)

@@ -4,23 +4,30 @@
 # and runs it. docs/sample-system.md explains the wiring and the one-cycle delays.
 name: sample
 description: >-
-  SmartPal5 sample simulation: Planner -> TrajectoryCalculation -> RedundancySolutionCore ->
-  SmartPalController -> Simulator, and back.
+  The sample simulation of any robot (default SmartPal5): Planner -> TrajectoryCalculation ->
+  RedundancySolutionCore -> SmartPalController -> Simulator, and back.
 transport: inproc
+
+# The robot: a shipped name or the path of a robot file (`redundancy run --robot` sets it).
+parameters:
+  robot: smartpal5
 
 components:
   - name: Simulator
     type: Simulator
-    config: {mode: high_gain, period_s: 0.01}
+    config: {robot: "${robot}", mode: high_gain, period_s: 0.01}
   - name: SmartPalController
     type: SmartPalController
+    config: {robot: "${robot}"}
   - name: Planner
     type: Planner
+    config: {robot: "${robot}"}
   - name: TrajectoryCalculation
     type: TrajectoryCalculation
+    config: {robot: "${robot}"}
   - name: RedundancySolutionCore
     type: RedundancySolutionCore
-    config: {period_s: 0.01}
+    config: {robot: "${robot}", period_s: 0.01}
 
 data_connections:
   # spec §5.3, the connection table of RT System Editor
