@@ -120,6 +120,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="system file (default: the bundled sample_system.yaml)",
     )
     parser.add_argument(
+        "--robot",
+        default=None,
+        metavar="NAME|FILE",
+        help="the system file's robot parameter: a shipped name or a robot file (default: "
+        "the file's, smartpal5)",
+    )
+    parser.add_argument(
         "--transport",
         choices=TRANSPORTS,
         default=None,
@@ -375,7 +382,8 @@ def run(args: argparse.Namespace) -> int:
     from redundancy.rtc.dds import DdsOptions, DdsTransport, DdsUnavailable, build_node
 
     try:
-        description = read_system_file(args.system)
+        given = {"robot": args.robot} if args.robot is not None else None
+        description = read_system_file(args.system, given)
     except SystemFileError as error:
         print(f"{prefix}: {error}", file=sys.stderr)
         return 2
