@@ -105,8 +105,8 @@ def test_vehicle_pose_is_the_odometry_of_the_commanded_wheels() -> None:
     sim = make()
     sim.set_initial_state(np.zeros(N_REAL), (0.1, 0.2, 0.0))
     sim.activate()
-    drive = OmniDrive.from_robot(sim.robot)
-    wheels = [sim.robot.real_index(f"odv_j{i}") for i in range(1, 5)]
+    drive = OmniDrive.from_robot(sim.description)
+    wheels = [sim.description.real_index(f"odv_j{i}") for i in range(1, 5)]
     odometry = Odometry(drive, (0.1, 0.2, 0.0), np.zeros(4))  # what the controller integrates
     q = np.zeros(N_REAL)
     pose = np.array([0.1, 0.2, 0.0])
@@ -165,8 +165,8 @@ def test_step_hooks_run_after_every_step() -> None:
 def test_dynamic_vehicle_stops_where_the_wheels_put_it() -> None:
     sim = make(mode="dynamic")
     sim.activate()
-    drive = OmniDrive.from_robot(sim.robot)
-    wheels = [sim.robot.real_index(f"odv_j{i}") for i in range(1, 5)]
+    drive = OmniDrive.from_robot(sim.description)
+    wheels = [sim.description.real_index(f"odv_j{i}") for i in range(1, 5)]
     q = np.zeros(N_REAL)
     pose = np.zeros(3)
     for k in range(1, 151):  # 0.5 s forward and turning at constant speed, an abrupt stop

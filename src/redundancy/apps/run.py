@@ -111,8 +111,6 @@ class RunOptions:
     Attributes:
         scenario: a bundled scenario name (``"default"``, ``"short"``; on a robot other than
             SmartPal5 the scenario generated for it) or a file path.
-        robot: the robot (a shipped name or a robot file): the system file's ``robot``
-            parameter; ``None``: the system file's (SmartPal5).
         out: the output folder; ``None`` writes nothing (benchmarks).
         period_s: control period [s]; ``None``: the system file's (0.01 s).
         video: render ``video.mp4``.
@@ -132,13 +130,14 @@ class RunOptions:
         rt_priority: a distributed run's processes ask for real-time scheduling at this
             SCHED_FIFO priority (``redundancy component --rt-priority``; a nice value or normal
             scheduling where that is refused); 0: normal scheduling.
+        robot: the robot (a shipped name or a robot file): the system file's ``robot``
+            parameter; ``None``: the system file's (SmartPal5).
         supervise: called after every poll of a distributed run with the
             :class:`~redundancy.apps.run_distributed.DistributedRun` (tests: kill and restart
             processes, watch the ports).
     """
 
     scenario: str = "default"
-    robot: str | None = None
     out: Path | None = None
     period_s: float | None = None
     video: bool = True
@@ -154,6 +153,7 @@ class RunOptions:
     supervise: Callable[[DistributedRun], None] | None = None
     jitter: JitterModel | None = None
     rt_priority: int = DEFAULT_RT_PRIORITY
+    robot: str | None = None
 
 
 @dataclass

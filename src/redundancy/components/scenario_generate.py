@@ -15,7 +15,8 @@ file's text, checked by the same parser as every file:
   narrowed (base θ ±10°, the first moving torso axis ±50 mm or ±10° about home), for RIGHT and
   LEFT, [1] and [2] for DUAL; RIGHT and LEFT types exist for the arms the robot has, DUAL and
   [3] only with two arms;
-* targets are small offsets from home: hand steps of 25–100 mm and 8°, elbow angles ±10°, base
+* targets are small offsets from home: hand steps of 25–100 mm and 8°, elbow angles ±10° (arms
+  of 7 joints or more; a 6-joint arm's elbow angle is fixed by its hand and the torso), base
   steps of 80–100 mm and 5°; every hand comes back to its home pose at the end.
   A differential base never gets a target beside its heading line (it could only approach it):
   its [4]/[5] steps are along x or about θ, one at a time. No torso targets (the torso
@@ -102,7 +103,9 @@ def _phases(robot: RobotDescription, duration: float, t: float) -> list[dict[str
     arms = [a for a in ("right", "left") if a in robot.arms]
     dual = len(arms) == 2
     base = bool(robot.base_names)
-    elbows = {a: robot.arms[a].has_swivel for a in arms}
+    # an elbow target only where the arm alone can reach it: 7 joints or more (a 6-joint arm's
+    # elbow angle is fixed by its hand pose and the torso, which gets no target)
+    elbows = {a: robot.arms[a].has_swivel and len(robot.arms[a].joints) >= 7 for a in arms}
     phases: list[dict[str, Any]] = []
 
     def phase(name: str, function: int, type_: str, **more: Any) -> None:

@@ -288,8 +288,10 @@ def _limit_violations(q_ref: FloatArray, robot: RobotDescription, period_s: floa
     step = np.zeros_like(q)
     step[1:] = np.abs(np.diff(q, axis=0))
     step = np.nan_to_num(step)
-    vx, vy, _ = robot.active_vehicle
     too_fast = step > velocity * period_s * (1.0 + _SPEED_TOLERANCE)
+    if robot.vehicle is None:  # a fixed base: no planar step
+        return np.asarray(count + too_fast.sum(axis=1))
+    vx, vy, _ = robot.active_vehicle
     too_fast[:, [vx, vy]] = False
     planar = np.hypot(step[:, vx], step[:, vy])
     planar_fast = planar > velocity[vx] * period_s * (1.0 + _SPEED_TOLERANCE)

@@ -218,7 +218,7 @@ def write_plots(
     save(fig, "joint_limits.png")
 
     # ---- vehicle path
-    if vehicle_path is not None and len(vehicle_path):
+    if vehicle_path is not None and len(vehicle_path) and robot.vehicle is not None:
         fig, ax = plt.subplots(figsize=(6, 6), layout="constrained")
         ax.plot(vehicle_path[sl, 0] * 1e3, vehicle_path[sl, 1] * 1e3, lw=1.0)
         ax.plot(vehicle_path[0, 0] * 1e3, vehicle_path[0, 1] * 1e3, "go", label="start")
