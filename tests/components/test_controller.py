@@ -297,3 +297,24 @@ def test_activation_starts_afresh() -> None:
     feed(component.q_cur_in, 0.02, np.zeros(ROBOT.n_real))
     component.execute(0.02)
     assert component.q_ref_out.write_count == writes + 1
+
+
+def test_a_base_without_a_drive_is_real_slots_one_to_one() -> None:
+    """TIAGo++'s robot file has no drive: its base x, y, θ are the first real slots (m, rad),
+    no wheels, no odometry; the rest as on every robot."""
+    tiago = load_robot("tiago_dual")
+    core = ControllerCore(tiago)
+    assert core.drive is None and not core.map.odometry and len(core.map.wheels) == 0
+    assert [s.name for s in tiago.real_slots[:3]] == ["base_x", "base_y", "base_theta"]
+    rng = np.random.default_rng(3)
+    q_virtual = tiago.home_virtual() + rng.uniform(-0.2, 0.2, tiago.n_slots)
+    for i in range(tiago.n_slots):
+        if tiago.slots[i].kind == SlotKind.DUMMY:
+            q_virtual[i] = 0.0
+    q_real = core.map.real_of(q_virtual, np.zeros(tiago.n_real))
+    np.testing.assert_array_equal(q_real[:3], q_virtual[:3])  # x [m], y [m], θ [rad]
+    np.testing.assert_allclose(core.measure(q_real), q_virtual, atol=1e-15)
+    command = core.command(q_virtual, 0.01)
+    np.testing.assert_allclose(command.q, q_real, atol=1e-15)
+    component = controller(robot="tiago_dual")
+    assert component.core is not None and component.core.drive is None

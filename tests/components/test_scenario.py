@@ -528,3 +528,61 @@ def closed_loop(name: str, dt: float = 0.01) -> None:
 @pytest.mark.parametrize("name", ["short", "default"])
 def test_bundled_scenarios_are_feasible_in_closed_loop(name: str) -> None:
     closed_loop(name)
+
+
+# ------------------------------------------------------------------ other robots' names
+TIAGO_HEADER = """\
+initial: {torso_lift_mm: 150, arm_right_4_joint_deg: 80}
+phases:
+"""
+
+
+def test_masks_and_limits_take_the_robots_axis_names() -> None:
+    tiago = rd.load_robot("tiago_dual")
+    text = TIAGO_HEADER + dedent(
+        """\
+        - name: arm only
+          function: 2
+          type: RIGHT
+          duration_s: 1
+          redundancy: {base_x: false, torso_lift: false}
+          limits: {torso_lift: {lower_mm: 100, upper_mm: 200}}
+          right: {xyz_mm: [10, 0, 0], time_s: 1}
+        """
+    )
+    sc = parse_scenario(text, "tiago.yaml", tiago)
+    (phase,) = sc.phases
+    assert dict(phase.redundancy or {}) == {  # the named form, every axis: left out = used
+        "base_x": False, "base_y": True, "base_theta": True, "torso_lift": False,
+        "right_elbow": True, "left_elbow": True,
+    }  # fmt: skip
+    calls = {c.operation: c.args for c in compile_plan(sc).phases[0].calls}
+    assert calls["select_redundancy"] == (dict(phase.redundancy or {}),)
+    (limits,) = calls["set_redundant_axes_limit"]
+    assert limits["torso_lift"] == (100.0, 200.0) and limits["base_x"] == (-10000.0, 10000.0)
+
+
+def test_wrong_axis_names_and_units_on_another_robot() -> None:
+    tiago = rd.load_robot("tiago_dual")
+    text = TIAGO_HEADER + dedent(
+        """\
+        - name: wrong names
+          function: 2
+          type: RIGHT
+          duration_s: 1
+          redundancy: {vehicle_x: false}
+          limits: {torso_lift: {lower_deg: 0, upper_deg: 10}, torso_lyft: {lower_mm: 0, upper_mm: 1}}
+        - name: waist in degrees
+          function: 4
+          type: RIGHT
+          duration_s: 1
+          waist: {ry_deg: 5, time_s: 1}
+        """
+    )
+    with pytest.raises(ScenarioError) as caught:
+        parse_scenario(text, "tiago.yaml", tiago)
+    problems = [str(p) for p in caught.value.problems]
+    assert any("unknown key 'vehicle_x'" in p and "base_x" in p for p in problems), problems
+    assert any("did you mean torso_lift" in p for p in problems), problems
+    assert any("torso_lift is in mm: expected {lower_mm: …, upper_mm: …}" in p for p in problems)
+    assert any("on TIAGo++ torso_lift is in mm" in p for p in problems), problems

@@ -313,3 +313,49 @@ def test_missing_components_and_empty_file(system_file: SystemFile) -> None:
 def test_unreadable_file(tmp_path: Path) -> None:
     with pytest.raises(SystemFileError, match="cannot read system file"):
         read_system_file(tmp_path / "nope.yaml")
+
+
+PARAMETERS = """
+parameters:
+  robot: smartpal5
+  rate: 2
+components:
+  - name: counter
+    type: Counter
+    config:
+      start: ${rate}
+      label: "robot_${robot}.yaml"
+      names: ["${robot}", fixed]
+"""
+
+
+def test_parameters_are_substituted_with_their_defaults_or_given_values() -> None:
+    default = parse_system(PARAMETERS)
+    assert default.parameters == {"robot": "smartpal5", "rate": 2}
+    config = default.components[0].config
+    assert config == {"start": 2, "label": "robot_smartpal5.yaml", "names": ["smartpal5", "fixed"]}
+    given = parse_system(PARAMETERS, parameters={"robot": "tiago_dual"})
+    assert given.components[0].config["names"] == ["tiago_dual", "fixed"]
+    assert given.parameters["robot"] == "tiago_dual"
+
+
+def test_unknown_and_undeclared_parameters_are_errors(system_file: SystemFile) -> None:
+    with pytest.raises(SystemFileError, match=r"unknown system parameter 'robott'.*robot, rate"):
+        parse_system(PARAMETERS, parameters={"robott": "x"})
+    path = system_file(PARAMETERS.replace("${rate}", "${speed}"))
+    error = _error(path)
+    assert "${speed}: no such system parameter (the file declares: robot, rate)" in str(error)
+    assert str(error).startswith(f"{path}:{line_of(path, '${speed}')}:")
+    with pytest.raises(SystemFileError, match="expected a single value"):
+        parse_system(PARAMETERS.replace("rate: 2", "rate: [1, 2]"))
+
+
+def test_the_sample_system_takes_the_robot_as_a_parameter() -> None:
+    from redundancy.apps.run import SYSTEM_FILE
+
+    description = read_system_file(SYSTEM_FILE, {"robot": "pr2"})
+    assert description.parameters == {"robot": "pr2"}
+    assert {spec.name: spec.config["robot"] for spec in description.components} == dict.fromkeys(
+        ("Simulator", "SmartPalController", "Planner", "TrajectoryCalculation",
+         "RedundancySolutionCore"), "pr2"
+    )  # fmt: skip
