@@ -571,7 +571,9 @@ def test_wrong_axis_names_and_units_on_another_robot() -> None:
           type: RIGHT
           duration_s: 1
           redundancy: {vehicle_x: false}
-          limits: {torso_lift: {lower_deg: 0, upper_deg: 10}, torso_lyft: {lower_mm: 0, upper_mm: 1}}
+          limits:
+            torso_lift: {lower_deg: 0, upper_deg: 10}
+            torso_lyft: {lower_mm: 0, upper_mm: 1}
         - name: waist in degrees
           function: 4
           type: RIGHT

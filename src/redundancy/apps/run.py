@@ -310,13 +310,13 @@ def run_scenario(options: RunOptions, echo: Echo = _echo) -> RunResult:
     """
     import redundancy.components  # noqa: F401  (registers the component types; sets MUJOCO_GL)
     from redundancy.components.scenario import ScenarioError, load_scenario, scenario_path
-    from redundancy.model import RobotFileError, load_robot
+    from redundancy.model import DEFAULT_ROBOT, RobotFileError, load_robot
     from redundancy.rtc import SystemFileError, read_system_file
 
     try:
         given = {"robot": robot_spec(options.robot)} if options.robot is not None else None
         description = read_system_file(options.system_file, given)
-        robot = load_robot(str(description.parameters.get("robot", "smartpal5")))
+        robot = load_robot(str(description.parameters.get("robot", DEFAULT_ROBOT)))
         scenario = load_scenario(options.scenario, robot)
         generated = scenario.file.startswith("<")
         path = Path(options.scenario) if generated else scenario_path(options.scenario)

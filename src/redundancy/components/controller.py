@@ -56,7 +56,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ..model import RobotDescription, load_robot
+from ..model import DEFAULT_ROBOT, RobotDescription, load_robot
 from ..model.ports import PortLayout, TimedDoubleSeq, from_si, port_catalog, to_si, validate
 from ..rtc import Component, InPort, Parameter, register_component
 from .controller_model import ControllerCore
@@ -93,7 +93,7 @@ def _non_negative(value: Any) -> float:
 class SmartPalController(Component):
     """Real ↔ virtual model conversion with odometry (module documentation)."""
 
-    robot = Parameter(str, "smartpal5", "robot description: a bundled name or a YAML path")
+    robot = Parameter(str, DEFAULT_ROBOT, "robot description: a shipped name or a robot file")
     period_s = Parameter(
         float,
         0.0,

@@ -95,7 +95,7 @@ from redundancy.core.types import (
     ReturnCode,
     ReturnID,
 )
-from redundancy.model import RobotDescription, load_robot
+from redundancy.model import DEFAULT_ROBOT, RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog
 from redundancy.rtc import (
     Component,
@@ -268,7 +268,7 @@ class RedundancySolutionCoreComponent(Component):
         warm_up_s: how long the warm-up of ``on_initialize`` took [s] (0 without one).
     """
 
-    robot = Parameter(str, "smartpal5", "robot description: a shipped name or a robot file")
+    robot = Parameter(str, DEFAULT_ROBOT, "robot description: a shipped name or a robot file")
     period_s = Parameter(float, 0.01, "control period [s]: the core's dt", convert=_positive)
     warn_interval_s = Parameter(
         float, 1.0, "least system time between two rejection warnings [s]", convert=_positive

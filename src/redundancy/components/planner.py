@@ -39,7 +39,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
-from ..model import load_robot
+from ..model import DEFAULT_ROBOT, load_robot
 from ..model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
 from ..rtc import Component, Parameter, RequiredService, ServiceUnavailable, register_component
 from ..rtc.ports import OutPort
@@ -113,7 +113,7 @@ class Planner(Component):
     playing: index, name, function, type, mode, start_s), :attr:`records` (when each phase
     started), :attr:`finished`, :attr:`scenario_time_s`, :attr:`rejected`."""
 
-    robot = Parameter(str, "smartpal5", "robot description: a shipped name or a robot file")
+    robot = Parameter(str, DEFAULT_ROBOT, "robot description: a shipped name or a robot file")
     scenario = Parameter(
         str,
         "default",

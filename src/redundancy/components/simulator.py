@@ -52,7 +52,7 @@ import numpy as np
 import numpy.typing as npt
 
 from redundancy.kinematics.omni_drive import OmniDrive
-from redundancy.model import RobotDescription, load_robot
+from redundancy.model import DEFAULT_ROBOT, RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
 from redundancy.rtc import Component, InPort, Parameter, ParameterError, register_component
 from redundancy.sim import Simulator
@@ -127,7 +127,7 @@ class SimulatorComponent(Component):
             many times it went stale (``staleness.episodes``).
     """
 
-    robot = Parameter(str, "smartpal5", "robot description: a shipped name or a robot file")
+    robot = Parameter(str, DEFAULT_ROBOT, "robot description: a shipped name or a robot file")
     mode = Parameter(str, "high_gain", "'high_gain' (imposed joints) or 'dynamic'", convert=_mode)
     period_s = Parameter(float, 0.01, "step per cycle [s]", convert=_positive)
     timestep_s = Parameter(

@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from ..model import RobotDescription, SlotKind, load_robot
+from ..model import DEFAULT_ROBOT, RobotDescription, SlotKind, load_robot
 from ..model.ports import (
     PortLayout,
     TimedDoubleSeq,
@@ -109,7 +109,7 @@ class TrajectoryCalculation(Component):
     """Quintic interpolation from the current references to each new final target (module
     documentation)."""
 
-    robot = Parameter(str, "smartpal5", "robot description: a bundled name or a YAML path")
+    robot = Parameter(str, DEFAULT_ROBOT, "robot description: a shipped name or a robot file")
     min_time_s = Parameter(
         float,
         0.1,
