@@ -324,7 +324,8 @@ def warm_up(component: Any) -> None:
     import numpy as np
 
     from redundancy.model import load_robot
-    from redundancy.model.ports import TimedDoubleSeq, port_catalog, validate
+    from redundancy.model.ports import port_catalog, validate
+    from redundancy.rtc import TimedDoubleSeq
 
     robot = getattr(component, "robot", None)  # the sample components' robot parameter
     catalog = port_catalog(load_robot(robot) if isinstance(robot, str) else None)

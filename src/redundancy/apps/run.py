@@ -734,8 +734,7 @@ class _Session(_Report):
         """A step listener: the core's cycle into the timeline (phase starts into the log),
         the vehicle, range changes; stop when finished or failed."""
         from redundancy.apps.report.plots import LimitChange
-        from redundancy.model.ports import TimedDoubleSeq
-        from redundancy.rtc import ConnectorPolicy, InPort, connect
+        from redundancy.rtc import ConnectorPolicy, InPort, TimedDoubleSeq, connect
 
         planner, core, components = self.planner, self.core.core, self.system.components
         simulator = self.simulator
@@ -751,9 +750,8 @@ class _Session(_Report):
                         payload = {"index": index, **dataclasses.asdict(info)}
                         log.event(planner.name, "phase", payload, now)
             vehicle.append(simulator.vehicle_pose)
-            limits = core.limits_by_axis
-            if limits != limit_changes[-1].limits:
-                limit_changes.append(LimitChange(now, limits))
+            if core.limits_by_axis != limit_changes[-1].limits:
+                limit_changes.append(LimitChange(now, core.limits_by_axis))
             if planner.finished or any(c.state.name == "ERROR" for c in components):
                 context.stop()
 

@@ -96,13 +96,14 @@ from redundancy.core.types import (
     ReturnID,
 )
 from redundancy.model import DEFAULT_ROBOT, RobotDescription, load_robot
-from redundancy.model.ports import PortLayout, TimedDoubleSeq, port_catalog
+from redundancy.model.ports import PortLayout, port_catalog
 from redundancy.rtc import (
     Component,
     InPort,
     OutPort,
     Parameter,
     ParameterError,
+    TimedDoubleSeq,
     register_component,
 )
 

@@ -38,9 +38,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from redundancy.rtc import TimedDoubleSeq
+
 from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
 from ..model import DEFAULT_ROBOT, load_robot
-from ..model.ports import PortLayout, TimedDoubleSeq, port_catalog, validate
+from ..model.ports import PortLayout, port_catalog, validate
 from ..rtc import Component, Parameter, RequiredService, ServiceUnavailable, register_component
 from ..rtc.ports import OutPort
 from .input_guard import guard_in_ports

@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from redundancy.apps.report.metrics import CycleErrors, PhaseResult, RunData, Tolerances
-from redundancy.core.types import LimitValue
+from redundancy.core import LimitValue
 from redundancy.model import RobotDescription
 from redundancy.model.ports import PortLayout
 
