@@ -1,6 +1,6 @@
 """``redundancy run --robot``: the sample system on every shipped robot (and a synthetic
 fixed-base one), playing the scenario generated for it, in-process; one distributed run on
-TIAGo++ (differential base, no drive: the base is real slots)."""
+TIAGo++ (differential base, no drive: the base is real slots; named service forms over DDS)."""
 
 from __future__ import annotations
 
@@ -164,11 +164,12 @@ def _smartpal_file() -> Path:
 
 def test_distributed_on_tiago(tmp_path: Path) -> None:
     """Five processes over DDS on TIAGo++: the robot flows to every process through the system
-    file's parameter. Two phases of modes 1 and 2 (their service calls are the IDL's
-    selectMode only); the same results as in-process."""
+    file's parameter; the named service forms (the mask of [2], the limits of [3]) cross DDS.
+    Four phases of the generated default (3 s each: a stall of a process on a loaded machine
+    still leaves time to converge); the same results as in-process."""
     robot = load_robot("tiago_dual")
-    doc = yaml.safe_load(generate_scenario(robot, "short"))
-    doc["phases"] = doc["phases"][:2]  # [4] and [5] RIGHT: 3 s of real time
+    doc = yaml.safe_load(generate_scenario(robot, "default"))
+    doc["phases"] = [doc["phases"][i] for i in (0, 1, 7, 8)]  # [4], [5], [2], [3] RIGHT
     scenario = tmp_path / "tiago.yaml"
     scenario.write_text(yaml.safe_dump(doc, sort_keys=False))
     inproc = run("tiago_dual", None, scenario=str(scenario), log=False)
@@ -179,6 +180,7 @@ def test_distributed_on_tiago(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["transport"] == "dds" and summary["robot"] == "TIAGo++"
     tol = inproc.summary["tolerances"]
+    assert [p.function for p in distributed.phases] == [4, 5, 2, 3]
     for mine, theirs in zip(distributed.phases, inproc.phases, strict=True):
         assert mine.passed and theirs.passed, mine.name
         assert mine.max_tracking_error_mm is not None and theirs.max_tracking_error_mm is not None

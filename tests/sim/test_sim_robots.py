@@ -96,12 +96,15 @@ def test_the_model_has_the_robot_files_base(
     assert {name for name, _ in joints.held} <= servoed  # fingers, casters: held at home
 
 
-def test_meshes_mujoco_cannot_read_are_replaced_or_left_out() -> None:
-    tiago = prepare_urdf(load_robot("tiago_dual").urdf_path)
-    # TIAGo++'s Collada files are collision meshes: left out; its visuals are all STL
-    assert "arm_right_1_link (collision): arm_1_collision.dae" in tiago.dropped
-    assert all("(collision)" in d for d in tiago.dropped) and not tiago.replaced
-    assert ".dae" not in tiago.xml and "package://" not in tiago.xml
+def test_meshes_mujoco_cannot_read_are_converted() -> None:
+    robot = load_robot("tiago_dual")
+    tiago = prepare_urdf(robot.urdf_path)
+    # TIAGo++'s Collada files (collision meshes) become triangles; nothing is left out
+    assert "arm_1_collision.dae" in tiago.converted and not tiago.dropped and not tiago.replaced
+    assert "package://" not in tiago.xml
+    model = Simulator(robot).model
+    sizes = {model.mesh(i).name: int(model.mesh_vertnum[i]) for i in range(model.nmesh)}
+    assert sizes["arm_1_collision"] > 100  # the Collada file's vertices
     assert not prepare_urdf(load_robot("smartpal5").urdf_path).repaired  # SmartPal5 unchanged
     pr2 = prepare_urdf(load_robot("pr2").urdf_path)
     assert not pr2.dropped and not pr2.replaced  # PR2's meshes are all STL
@@ -132,6 +135,22 @@ def test_hand_frames_match_pinocchio_after_servoing(
         if mode == "high_gain":
             assert max(errors) < 1e-9  # imposed: the same kinematics
             np.testing.assert_allclose(sim.q_cur(), q_real, atol=1e-12)
+
+
+def test_an_unreadable_visual_mesh_is_replaced_by_the_collision_geometry(tmp_path: Path) -> None:
+    from tests.model.robot_files import SYNTHETIC_URDF
+
+    (tmp_path / "broken.dae").write_text("<not collada/>")
+    urdf = SYNTHETIC_URDF.replace(
+        '<link name="pedestal">',
+        '<link name="pedestal"><visual><geometry><mesh filename="broken.dae"/></geometry>'
+        '</visual><collision><geometry><box size="0.3 0.3 0.5"/></geometry></collision>',
+    )
+    path = tmp_path / "robot.urdf"
+    path.write_text(urdf)
+    prepared = prepare_urdf(path)
+    assert prepared.replaced == ("pedestal: broken.dae",) and not prepared.converted
+    assert "broken.dae" not in prepared.xml
 
 
 def test_a_robot_file_with_a_missing_mesh_names_it(tmp_path: Path) -> None:

@@ -6,10 +6,13 @@ changed, :func:`prepare_urdf`):
 * every mesh file is resolved to an absolute path (``package://PKG/PATH`` through the installed
   data packages, :func:`redundancy.model.resolve_package_uri`; a relative path from the URDF's
   folder), since MuJoCo parses the XML from a string;
-* meshes MuJoCo cannot read (it reads STL, OBJ and MSH; TIAGo++'s URDF has Collada ``.dae``
-  files) are not converted: a *collision* mesh is left out (collision geometry is inert here),
-  a *visual* mesh is replaced by the link's collision geometry when that is readable, else left
-  out; :attr:`PreparedUrdf.replaced` / :attr:`PreparedUrdf.dropped` list them;
+* meshes MuJoCo cannot read (it reads STL, OBJ and MSH; TIAGo++'s and Baxter's URDFs have
+  Collada ``.dae`` files) are converted to triangles with the model layer's mesh reader
+  (:func:`redundancy.model.meshes.load_mesh`: trimesh and pycollada, as the viewer draws them)
+  and given to MuJoCo as vertices and faces (:attr:`PreparedUrdf.converted`); a file that
+  cannot be read at all is left out if it is collision geometry (inert here) and, if visual,
+  replaced by the link's readable collision geometry (:attr:`PreparedUrdf.replaced`,
+  :attr:`PreparedUrdf.dropped`);
 * inertias MuJoCo refuses (not positive definite, or violating the triangle inequality; some
   published URDFs have such) get the diagonal of the same trace, and a moving link without mass
   gets 1 g (MuJoCo refuses massless moving bodies); no other inertia is changed;
@@ -41,11 +44,12 @@ Frames: MuJoCo's world is the odometry frame (x, y on the floor, z up, metres).
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final
 
@@ -53,8 +57,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from redundancy.model import resolve_package_uri
-from redundancy.model.packages import PACKAGE_SCHEME
+from redundancy.model.meshes import MeshError, TriangleMesh, load_mesh, mesh_path
 from redundancy.model.urdf_model import AddedBase
 from redundancy.sim.joints import SimJoints
 
@@ -122,30 +125,31 @@ class PreparedUrdf:
 
     Attributes:
         xml: the edited URDF text.
-        replaced: ``link: file`` of visual meshes MuJoCo cannot read, replaced by the link's
+        replaced: ``link: file`` of visual meshes that cannot be read, replaced by the link's
             collision geometry.
         dropped: ``link (visual|collision): file`` of meshes left out (unreadable, and no
             readable collision geometry to show instead).
         repaired: links whose inertia or mass was repaired (see the module documentation).
+        converted: the files MuJoCo does not read (Collada) converted to triangles with
+            :func:`redundancy.model.meshes.load_mesh` (trimesh, pycollada).
+        meshes: those triangles by the file's path in :attr:`xml`.
     """
 
     xml: str
     replaced: tuple[str, ...] = ()
     dropped: tuple[str, ...] = ()
     repaired: tuple[str, ...] = ()
+    converted: tuple[str, ...] = ()
+    meshes: Mapping[str, TriangleMesh] = field(default_factory=dict, repr=False, compare=False)
 
 
-def _mesh_path(filename: str, folder: Path) -> Path:
-    if filename.startswith(PACKAGE_SCHEME):
-        return resolve_package_uri(filename)
-    if filename.startswith("file://"):
-        return Path(filename.removeprefix("file://"))
-    return (folder / filename).resolve()
-
-
-def _readable(element: ET.Element) -> bool:
+def _readable(element: ET.Element, converted: Mapping[str, TriangleMesh] | None = None) -> bool:
+    """The element has no mesh, a mesh MuJoCo reads, or one converted to triangles."""
     mesh = element.find("geometry/mesh")
-    return mesh is None or Path(mesh.get("filename", "")).suffix.lower() in MESH_FORMATS
+    if mesh is None:
+        return True
+    file = mesh.get("filename", "")
+    return Path(file).suffix.lower() in MESH_FORMATS or file in (converted or {})
 
 
 def _inertia_ok(values: npt.NDArray[np.float64]) -> bool:
@@ -210,10 +214,11 @@ def prepare_urdf(urdf_path: str | Path, *, moving_root: bool = False) -> Prepare
     for mesh in root.iter("mesh"):
         filename = mesh.get("filename")
         if filename:
-            mesh.set("filename", str(_mesh_path(filename, folder)))
+            mesh.set("filename", str(mesh_path(filename, path)))
     replaced: list[str] = []
     dropped: list[str] = []
     repaired: list[str] = []
+    converted: dict[str, TriangleMesh] = {}
     children = {
         c.get("link", "")
         for j in root.findall("joint")
@@ -223,20 +228,27 @@ def prepare_urdf(urdf_path: str | Path, *, moving_root: bool = False) -> Prepare
     links = root.findall("link")
     for k, link in enumerate(links):
         name = link.get("name", "")
-        collisions = [c for c in link.findall("collision") if _readable(c)]
+        for element in [*link.findall("visual"), *link.findall("collision")]:
+            found = element.find("geometry/mesh")
+            if found is None or _readable(element):
+                continue
+            filename = found.get("filename", "")
+            with contextlib.suppress(MeshError):  # Collada …: triangles given to MuJoCo
+                converted.setdefault(filename, load_mesh(Path(filename)))
+        readable = [c for c in link.findall("collision") if _readable(c, converted)]
         for kind in ("visual", "collision"):
             for element in link.findall(kind):
-                if _readable(element):
+                if _readable(element, converted):
                     continue
                 found = element.find("geometry/mesh")
                 file = Path(found.get("filename", "") if found is not None else "")
                 link.remove(element)
-                if kind == "visual" and collisions:
-                    for c in collisions:
+                if kind == "visual" and readable:
+                    for c in readable:
                         visual = ET.SubElement(link, "visual")
                         for part in c:
                             visual.append(copy.deepcopy(part))
-                    collisions = []  # shown once
+                    readable = []  # shown once
                     replaced.append(f"{name}: {file.name}")
                 else:
                     dropped.append(f"{name} ({kind}): {file.name}")
@@ -253,7 +265,12 @@ def prepare_urdf(urdf_path: str | Path, *, moving_root: bool = False) -> Prepare
     compiler.set("fusestatic", "false")
     compiler.attrib.setdefault("meshdir", str(folder))
     return PreparedUrdf(
-        ET.tostring(root, encoding="unicode"), tuple(replaced), tuple(dropped), tuple(repaired)
+        ET.tostring(root, encoding="unicode"),
+        tuple(replaced),
+        tuple(dropped),
+        tuple(repaired),
+        tuple(Path(f).name for f in converted),
+        converted,
     )
 
 
@@ -264,7 +281,15 @@ def load_urdf_spec(urdf_path: str | Path, *, moving_root: bool = False) -> mujoc
     ``discardvisual="false"``, ``fusestatic="false"`` and, if unset, ``meshdir`` = the URDF's
     folder.
     """
-    return mujoco.MjSpec.from_string(prepare_urdf(urdf_path, moving_root=moving_root).xml)
+    prepared = prepare_urdf(urdf_path, moving_root=moving_root)
+    spec = mujoco.MjSpec.from_string(prepared.xml)
+    for mesh in spec.meshes:
+        triangles = prepared.meshes.get(mesh.file)
+        if triangles is not None:  # converted: the triangles instead of the file
+            mesh.file = ""
+            mesh.uservert = triangles.vertices.astype(np.float64).ravel().tolist()
+            mesh.userface = triangles.faces.ravel().tolist()
+    return spec
 
 
 def _add_planar_base(spec: mujoco.MjSpec, base: AddedBase) -> mujoco.MjsBody:
