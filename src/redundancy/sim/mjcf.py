@@ -87,8 +87,8 @@ MESH_FORMATS: Final = frozenset({".stl", ".obj", ".msh"})
 _MIN_MASS: Final = 1e-3  # kg: a moving link without mass gets this
 _MIN_INERTIA: Final = 1e-8  # kg·m²: the smallest principal inertia of a repaired inertia
 _COLLISION_GROUP: Final = 3
-_TRACKING_OFFSET: Final = (2.1, -1.6, 1.45)  # m, from base_link origin, world axes
-_TRACKING_TARGET: Final = (0.0, 0.0, 0.7)  # m, from base_link origin, world axes
+_TRACKING_OFFSET: Final = (2.1, -1.6, 1.45)  # m, from the tracked body's origin, world axes
+_TRACKING_TARGET: Final = (0.0, 0.0, 0.7)  # m, from the tracked body's origin, world axes
 
 
 @dataclass(frozen=True)
