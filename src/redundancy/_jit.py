@@ -19,10 +19,13 @@ __all__ = ["CACHE_DIR"]
 _ROOT = Path(__file__).parent
 KERNEL_FILES = (
     "kinematics/kernels.py",
+    "kinematics/distance.py",
     "core/compiled.py",
     "core/lead.py",
     "solver/compiled.py",
     "solver/differential.py",
+    "solver/limit_avoidance.py",
+    "ik/kernel.py",
     "model/ports/fast_check.py",
 )
 

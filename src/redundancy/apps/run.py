@@ -310,6 +310,7 @@ def run_scenario(options: RunOptions, echo: Echo = _echo) -> RunResult:
     """
     import redundancy.components  # noqa: F401  (registers the component types; sets MUJOCO_GL)
     from redundancy.components.scenario import ScenarioError, load_scenario, scenario_path
+    from redundancy.components.scenario_reach import check_reach
     from redundancy.model import DEFAULT_ROBOT, RobotFileError, load_robot
     from redundancy.rtc import SystemFileError, read_system_file
 
@@ -318,6 +319,7 @@ def run_scenario(options: RunOptions, echo: Echo = _echo) -> RunResult:
         description = read_system_file(options.system_file, given)
         robot = load_robot(str(description.parameters.get("robot", DEFAULT_ROBOT)))
         scenario = load_scenario(options.scenario, robot)
+        check_reach(scenario)  # every phase's targets within reach (solve_ik), else exit 2
         generated = scenario.file.startswith("<")
         path = Path(options.scenario) if generated else scenario_path(options.scenario)
         description = _with_overrides(description, options, path)
