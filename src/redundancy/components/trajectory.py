@@ -56,7 +56,7 @@ import numpy.typing as npt
 
 from redundancy.rtc import TimedDoubleSeq
 
-from ..model import RobotDescription, SlotKind, load_robot
+from ..model import DEFAULT_ROBOT, RobotDescription, SlotKind, load_robot
 from ..model.ports import (
     PortLayout,
     final_target_to_pose,
@@ -110,7 +110,7 @@ class TrajectoryCalculation(Component):
     """Quintic interpolation from the current references to each new final target (module
     documentation)."""
 
-    robot = Parameter(str, "smartpal5", "robot description: a bundled name or a YAML path")
+    robot = Parameter(str, DEFAULT_ROBOT, "robot description: a shipped name or a robot file")
     min_time_s = Parameter(
         float,
         0.1,
