@@ -309,3 +309,33 @@ def test_the_log_of_redundancy_run_replays(tmp_path: Path) -> None:
     assert snap.status is not None and snap.frame_O == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
     t, right, _ = session.history()
     assert len(t) > 100 and np.nanmax(right) < 50.0
+
+
+def test_the_sample_system_and_its_replay_on_another_robot(tmp_path: Path) -> None:
+    """``redundancy view --robot pr2``: the sample system on PR2 (its generated scenario, its
+    axes in the panel's state); and the log of ``redundancy run --robot pr2`` replays as PR2."""
+    from redundancy.apps.run import RunOptions, run_scenario
+
+    session = SampleSystemSession("short", playing=False, robot="pr2")
+    try:
+        assert session.robot.name == "PR2" and "PR2" in session.title
+        assert session.core.robot.name == "PR2"
+        session.step(120)
+        snap = session.snapshot()
+        assert snap.phase.startswith("[")  # a phase of the generated scenario is playing
+        assert snap.core is not None and set(snap.core.redundancy) == set(
+            session.robot.redundant_names
+        )
+        assert snap.q_cur is not None and len(snap.q_cur) == session.robot.n_slots
+    finally:
+        session.close()
+    result = run_scenario(
+        RunOptions("short", tmp_path, video=False, plots=False, progress=False, robot="pr2"),
+        echo=lambda line: None,
+    )
+    assert result.status == 0, result.summary
+    replay = ReplaySession(tmp_path, playing=False)
+    assert replay.robot.name == "PR2" and "PR2" in replay.title
+    replay.seek(1.0)
+    snap = replay.snapshot()
+    assert snap.q_cur is not None and len(snap.q_cur) == replay.robot.n_slots

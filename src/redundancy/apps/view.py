@@ -152,13 +152,15 @@ def make_session(args: argparse.Namespace) -> ViewerSession:
     if namespace is not None and not distributed:
         raise RemoteError("--namespace needs --distributed")
     if distributed:
-        return RemoteSystemSession(namespace, scenario=args.scenario)
+        return RemoteSystemSession(namespace, scenario=args.scenario, robot=robot_arg)
     playing = not args.paused
     if args.replay is not None:
         return ReplaySession(args.replay, robot=robot, playing=playing)
     if args.core_only:
         return CoreOnlySession(period_s=args.period or 0.01, playing=playing, robot=robot)
-    return SampleSystemSession(args.scenario, period_s=args.period, playing=playing)
+    return SampleSystemSession(
+        args.scenario, period_s=args.period, playing=playing, robot=robot_arg
+    )
 
 
 def run(args: argparse.Namespace) -> int:

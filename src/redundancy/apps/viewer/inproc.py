@@ -36,6 +36,7 @@ import logging
 import math
 import threading
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -266,32 +267,36 @@ class SampleSystemSession(ViewerSession):
         period_s: float | None = None,
         playing: bool = True,
         system_file: str | None = None,
+        robot: str | None = None,
     ) -> None:
-        from redundancy.model import load_robot
+        from redundancy.apps import run as run_app
+        from redundancy.model import DEFAULT_ROBOT, load_robot
+        from redundancy.rtc import read_system_file
 
         self._scenario = scenario
         self._period_override = period_s
         self._system_file = system_file
+        self._robot_spec = run_app.robot_spec(robot) if robot is not None else None
         self._playing_at_start = playing
-        self.robot = load_robot()
+        path = Path(system_file) if system_file is not None else run_app.SYSTEM_FILE
+        given = {"robot": self._robot_spec} if self._robot_spec is not None else None
+        self._description = read_system_file(path, given)
+        self.robot = load_robot(str(self._description.parameters.get("robot", DEFAULT_ROBOT)))
         self._layout_xyzr = port_catalog(self.robot).layout(CORE, "xyzR_in")
         self._lock = threading.RLock()
         self._built = self._build()
         self.period_s = float(self._built.context.period_s)
-        self.title = f"SmartPal5 sample system · {self._built.scenario_name}"
+        self.title = f"{self.robot.name} sample system · {self._built.scenario_name}"
         self._history = History(max(2, round(HISTORY_S / self.period_s)))
         self._stepper = RealTimeStepper(self._step, self.period_s, self._lock, "viewer-system")
 
     # ------------------------------------------------------------------ building
     def _build(self) -> _Built:
-        from pathlib import Path
-
         import redundancy.components  # noqa: F401  (registers the component types)
         from redundancy.apps import run as run_app
         from redundancy.components.planner import Planner
         from redundancy.components.scenario import load_scenario, scenario_path
         from redundancy.components.trajectory import TrajectoryCalculation
-        from redundancy.rtc import read_system_file
 
         options = run_app.RunOptions(
             scenario=self._scenario,
@@ -304,11 +309,12 @@ class SampleSystemSession(ViewerSession):
             system_file=(
                 Path(self._system_file) if self._system_file is not None else run_app.SYSTEM_FILE
             ),
+            robot=self._robot_spec,
         )
-        scenario = load_scenario(options.scenario)
-        description = run_app._with_overrides(
-            read_system_file(options.system_file), options, scenario_path(options.scenario)
-        )
+        scenario = load_scenario(options.scenario, self.robot)
+        generated = scenario.file.startswith("<")  # a scenario generated for the robot
+        path = Path(options.scenario) if generated else scenario_path(options.scenario)
+        description = run_app._with_overrides(self._description, options, path)
         built = run_app._Session(options, scenario, description, logger.info)
         system: System = built.system
         core = built.core

@@ -249,20 +249,21 @@ class RemoteSystemSession(ViewerSession):
         system_file: str | Path | None = None,
         domain_id: int | None = None,
         service_timeout_s: float | None = None,
+        robot: str | None = None,
     ) -> None:
         import redundancy.components  # noqa: F401  (registers the component types)
         from redundancy.apps import run as run_app
-        from redundancy.components.controller_model import JointMap
+        from redundancy.components.controller_model import JointMap, drive_of
         from redundancy.components.core_component import STALE_BITS, state_layout
         from redundancy.core import RedundancySolutionCore
-        from redundancy.kinematics.omni_drive import OmniDrive
-        from redundancy.model import load_robot
+        from redundancy.model import DEFAULT_ROBOT, load_robot
         from redundancy.rtc import read_system_file
         from redundancy.rtc.dds import DdsOptions, DdsTransport, DdsUnavailable
 
-        self.robot = load_robot()
         path = Path(system_file) if system_file is not None else run_app.SYSTEM_FILE
-        self.description = read_system_file(path)
+        given = {"robot": run_app.robot_spec(robot)} if robot is not None else None
+        self.description = read_system_file(path, given)
+        self.robot = load_robot(str(self.description.parameters.get("robot", DEFAULT_ROBOT)))
         self.topics = find_topics(self.description)
         self.period_s = float(self.description.period_s)
         self._phases = _ScenarioPhases(scenario, self.robot)
@@ -270,7 +271,7 @@ class RemoteSystemSession(ViewerSession):
         self._layout_xyzr: PortLayout = ports["xyzR_in"]
         self._state_layout = state_layout(self.robot)
         self._stale_bits = dict(STALE_BITS)
-        self._joint_map = JointMap(self.robot, OmniDrive.from_robot(self.robot))
+        self._joint_map = JointMap(self.robot, drive_of(self.robot))
         self._to_si = np.asarray(self.robot.to_si, dtype=np.float64)
         defaults = RedundancySolutionCore(period=self.period_s, robot=self.robot)
         self._default_mask = defaults.selection
@@ -292,7 +293,7 @@ class RemoteSystemSession(ViewerSession):
         self.namespace = options.namespace
         self.domain_id = options.domain_id
         where = f"namespace {self.namespace!r}" if self.namespace else "no namespace"
-        self.title = f"SmartPal5 distributed system · DDS {where}, domain {self.domain_id}"
+        self.title = f"{self.robot.name} distributed system · DDS {where}, domain {self.domain_id}"
         if self._phases.label:
             self.title += f" · {self._phases.label}"
         self._lock = threading.RLock()

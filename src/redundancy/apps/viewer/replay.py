@@ -201,6 +201,14 @@ def read_recording(source: str | Path) -> Recording:
     return Recording(path, series, phases, metadata, min(starts), max(ends))
 
 
+def _robot_of(recording: Recording) -> RobotDescription:
+    """The robot a log was written for (its metadata ``robot_file``), else the default one."""
+    path = recording.metadata.get("robot_file", "")
+    if path and Path(path).is_file():
+        return load_robot(path)
+    return load_robot()
+
+
 class ReplaySession(ViewerSession):
     """Plays a :class:`Recording` on the wall clock (see the module documentation)."""
 
@@ -215,8 +223,8 @@ class ReplaySession(ViewerSession):
         speed: float = 1.0,
     ) -> None:
         self.recording = read_recording(source)
-        self.robot = robot if robot is not None else load_robot()
         rec = self.recording
+        self.robot = robot if robot is not None else _robot_of(rec)
         period = rec.metadata.get("control_period_s")
         try:
             self.period_s = float(period) if period is not None else 0.01
