@@ -27,7 +27,7 @@ import numpy as np
 from ..core.service_forms import selection_from
 from ..core.types import RedundantAxesMask, RightLeft
 from ..kinematics import Kinematics, OriginalFrame
-from ..model import RobotDescription, load_robot
+from ..model import DEFAULT_ROBOT, RobotDescription, load_robot
 from ..model.ports import PortLayout, port_catalog, poses_from_port, validate
 from .kernel import descend
 
@@ -299,9 +299,9 @@ _BY_NAME: dict[str, IKSolver] = {}
 
 def ik_solver(robot: RobotDescription | str | None = None) -> IKSolver:
     """The (cached) :class:`IKSolver` of ``robot`` (a description, a shipped name or a robot-file
-    path; default SmartPal5)."""
+    path; default the default robot)."""
     if robot is None or isinstance(robot, str):
-        key = "smartpal5" if robot is None else robot
+        key = DEFAULT_ROBOT if robot is None else robot
         solver = _BY_NAME.get(key)
         if solver is None:
             solver = _BY_NAME[key] = IKSolver(load_robot(key))
