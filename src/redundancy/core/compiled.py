@@ -20,6 +20,7 @@ from ..kinematics.kernels import assemble, forward, gather_placements
 from ..solver.compiled import solve_step_compiled
 from ..solver.differential import drive_columns, drive_step
 from ..solver.limit_avoidance import preferred_step
+from .escape import attraction_step
 from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE
 
 __all__ = [
@@ -162,7 +163,8 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
     ) = par[1]
     max_iter = par[2]
     differential = par[4] != 0  # a differential base: no sideways steps (solver.differential)
-    frame, held_pose, held_swivel, latch, redun_ref, redun_init, prev_q, has_prev = S
+    frame, held_pose, held_swivel, latch, redun_ref, redun_init, prev_q, has_prev = S[:8]
+    escape_arm, escape_goal, escape_gain = S[8], S[9], S[10][0]  # the way out of a stall (.escape)
     (
         free,
         lower,
@@ -245,6 +247,8 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         eo = math.sqrt(e[3] ** 2 + e[4] ** 2 + e[5] ** 2)
         if ep > pos_tol or eo > ang_tol:
             converged = False
+        if role == ARM_MOVING and escape_arm[a] != 0:
+            continue  # escaping: a joint-space attraction in place of the pose task
         if role == ARM_HELD:
             sJ[m1 : m1 + 6] = cpJ[a]
             se[m1 : m1 + 6] = e
@@ -314,6 +318,8 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
         upper_s[cx] = upper_s[cy] = np.inf
     preferred = np.zeros(n)  # joint-limit avoidance in the null space (solver.limit_avoidance)
     preferred_step(x, free_s, lower_s, upper_s, max_step, limit_margin, limit_gain, preferred)
+    if escape_arm.any():
+        attraction_step(x, free_s, escape_goal, max_step, escape_gain, preferred)
     condition, _, _ = solve_step_compiled(
         x,
         free_s,
@@ -582,7 +588,8 @@ def _unpack(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
     C = _buffers(F, I, L, _C0)
     s = _S0
     S = (_f1(F, L, s), _f3(F, L, s + 1), _f1(F, L, s + 2), _f1(I, L, s + 3), _f1(F, L, s + 4),
-         _f1(I, L, s + 5), _f1(F, L, s + 6), _f1(I, L, s + 7))  # fmt: skip
+         _f1(I, L, s + 5), _f1(F, L, s + 6), _f1(I, L, s + 7), _f1(I, L, s + 8),
+         _f1(F, L, s + 9), _f1(F, L, s + 10))  # fmt: skip
     p = _P0
     plan = (
         _f1(I, L, p), _f1(F, L, p + 1), _f1(F, L, p + 2), _f1(I, L, p + 3), _f1(I, L, p + 4),

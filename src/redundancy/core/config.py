@@ -41,6 +41,17 @@ class CoreConfig:
       ``limit_margin`` × its range gets a preferred step away from it, up to ``limit_gain`` ×
       its velocity limit at the limit; ``limit_margin = 0`` (the default) switches it off (the
       plain minimum norm); 0.1 is a tested setting.
+    * ``escape`` (on by default) and ``escape_*``: the way out of a stall
+      (``docs/algorithms.md`` §7.7). When, in mode 0, the worst moving hand's error (in
+      tolerances) has dropped by less than ``escape_progress`` of itself over
+      ``escape_window_s`` [s] with the same targets, above its tolerance, and σmin/σmax ≤
+      ``escape_condition``, the core solves the inverse kinematics once (at most
+      ``escape_restarts`` random restarts, no timeout: deterministic) from the command, within
+      the cycle's bounds, with the held hand and the unselected elbows as further targets, and
+      replaces the moving hands' pose tasks by an attraction toward that configuration, at
+      ``escape_gain`` [1/s] × the distance (at most the velocity limits), until every moving hand
+      is within ``escape_handover_m`` [m] and ``escape_handover_rad`` [rad] of its target (then
+      the pose tasks again); at most ``escape_attempts`` escapes per target.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
@@ -62,3 +73,12 @@ class CoreConfig:
     swivel_fade: tuple[float, float, float, float] = (0.02, 0.1, 0.004, 0.02)
     limit_margin: float = 0.0  # off by default (docs/algorithms.md §7.6)
     limit_gain: float = 0.3
+    escape: bool = True
+    escape_window_s: float = 0.3
+    escape_progress: float = 0.02
+    escape_condition: float = 1e-3
+    escape_gain: float = 5.0
+    escape_handover_m: float = 0.01
+    escape_handover_rad: float = math.radians(5.0)
+    escape_restarts: int = 50
+    escape_attempts: int = 3

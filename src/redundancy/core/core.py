@@ -35,6 +35,7 @@ from ..solver.limit_avoidance import preferred_step_reference
 from . import service_forms
 from .compiled import packed_cycle, packed_values
 from .config import CoreConfig
+from .escape import EscapeMonitor, attraction_step_reference
 from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_FOLLOW, ELBOW_HOLD, CyclePlan, make_plan
 from .types import (
@@ -60,7 +61,7 @@ BUFFER_ATTRIBUTES = (
 )  # fmt: skip
 STATE_ATTRIBUTES = (
     "_frame_array", "_held_pose", "_held_swivel", "_latch", "_redun_ref", "_redun_init",
-    "_prev_q", "_has_prev",
+    "_prev_q", "_has_prev", "_escape_arm", "_escape_goal", "_escape_gain",
 )  # fmt: skip
 PLAN_ATTRIBUTES = (
     "free", "lower", "upper", "arm_role", "elbow_task", "elbow_redun", "coord_cols",
@@ -81,6 +82,7 @@ class CycleOutput:
     redun_cur_out: np.ndarray | None
     status_out: np.ndarray
     error: str | None = None
+    escaping: bool = False  # the cycle moved toward an IK configuration out of a stall (§7.7)
 
 
 def _smoothstep(value: float, off: float, on: float) -> float:
@@ -213,7 +215,13 @@ class RedundancySolutionCore:
         self._has_prev = np.zeros(1, dtype=np.int64)
         self._last_q_port: np.ndarray | None = None  # latest valid q_cur_in (port units)
         self._last: CycleOutput | None = None
+        # the way out of a stall (.escape): per arm 1 while its pose task is replaced by the
+        # attraction toward escape_goal (active coordinates, SI, vehicle in O)
+        self._escape_arm = np.zeros(self.kinematics.n_arms, dtype=np.int64)
+        self._escape_goal = np.zeros(self._n)
+        self._escape_gain = np.array([min(1.0, self.config.escape_gain * self.period)])
         self._setup_compiled()
+        self._escape = EscapeMonitor(self) if self.config.escape else None
 
     def _setup_command_limits(self) -> None:
         """Limits of every slot of ``q_ref_out`` in port units: range (±inf where there is none)
@@ -294,6 +302,7 @@ class RedundancySolutionCore:
             self._check.set_offset(arm, T)
         self._latch[0] = 1  # the control point itself changed
         self._values = None  # of the old control points
+        self._cancel_escape()
         return ReturnID(ReturnCode.OK, f"offset set for {RightLeft(type).name}")
 
     def set_redundant_axes_limit(
@@ -347,6 +356,7 @@ class RedundancySolutionCore:
             self._held_pose[arm] = change @ self._held_pose[arm]
         self._frame = new
         self._frame_array[:] = (new.x, new.y, new.theta)
+        self._cancel_escape()
         self._redun_init[0] = 0
         self._values = None  # reported in the old O
 
@@ -521,8 +531,14 @@ class RedundancySolutionCore:
             setattr(owner, attr, self._workspace.views[field])
         self._out_len = self.robot.n_slots + self._layout_xyzr_len + self.robot.n_redundant + 2
 
+    def _cancel_escape(self) -> None:
+        monitor = getattr(self, "_escape", None)
+        if monitor is not None:
+            monitor.cancel()
+
     def _set_plan(self, plan: CyclePlan) -> None:
         self._plan = plan
+        self._cancel_escape()
         workspace = getattr(self, "_workspace", None)
         if workspace is None:
             return
@@ -570,9 +586,41 @@ class RedundancySolutionCore:
     def execute(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any = None) -> CycleOutput:
         """One control cycle. Inputs in port units (mm, degree); ``redun_ref_in`` may be None.
         Never raises: bad inputs are rejected with ``error`` set and the last command kept."""
+        monitor = self._escape
+        if monitor is None:
+            out = self._execute(q_cur_in, xyzR_in, redun_ref_in)
+            self._remember(out)
+            return out
+        if monitor.escaping:
+            monitor.before(xyzR_in)
+        escaping = monitor.escaping
         out = self._execute(q_cur_in, xyzR_in, redun_ref_in)
         self._remember(out)
+        if out.error is None and out.q_ref_out is not None:
+            monitor.after(xyzR_in, out)
+        if escaping and out.error is None:
+            out = replace(out, escaping=True)
         return out
+
+    @property
+    def escaping(self) -> bool:
+        """Whether the core is escaping a stall: the next cycle moves toward the configuration
+        of :attr:`escape_goal` in place of the moving hands' pose tasks (§7.7)."""
+        return self._escape is not None and self._escape.escaping
+
+    @property
+    def escape_goal(self) -> np.ndarray | None:
+        """The configuration (``q_cur_in`` layout, mm, degree) the latest escape moved toward,
+        None before any."""
+        return None if self._escape is None else self._escape.last_goal
+
+    def _active_in_original(self, q_port: np.ndarray) -> np.ndarray:
+        """The active coordinates (SI) of ``q_port`` with the vehicle in O."""
+        x = q_port * self._to_si
+        vs = self._vehicle_slots
+        if vs[0] >= 0:
+            x[vs[0]], x[vs[1]], x[vs[2]] = self._frame.to_original(x[vs[0]], x[vs[1]], x[vs[2]])
+        return x[self._active]
 
     def _execute(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any) -> CycleOutput:
         try:
@@ -802,7 +850,9 @@ class RedundancySolutionCore:
             if plan.arm_role[a] == ARM_HELD:
                 strict.append(pose_task(a, self._held_pose[a], clamp=False))
             elif plan.arm_role[a] == ARM_MOVING:
-                tasks.append(pose_task(a, targets[a], clamp=True))
+                task = pose_task(a, targets[a], clamp=True)  # its error is checked in any case
+                if not self._escape_arm[a]:  # escaping: the attraction of §7.7 in its place
+                    tasks.append(task)
         for a in range(kin.n_arms):
             if plan.elbow_task[a] == ELBOW_HOLD:
                 swivel_task(a, float(self._held_swivel[a]))
@@ -840,6 +890,13 @@ class RedundancySolutionCore:
             free, lower, upper = free.copy(), lower.copy(), upper.copy()
             free[vy] = False
             lower[[vx, vy]], upper[[vx, vy]] = -math.inf, math.inf
+        preferred = preferred_step_reference(
+            x, free, lower, upper, self._velocity * dt, cfg.limit_margin, cfg.limit_gain
+        )
+        if self._escape_arm.any():
+            preferred = preferred + attraction_step_reference(
+                x, free, self._escape_goal, self._velocity * dt, float(self._escape_gain[0])
+            )
         problem = StepProblem(
             x=x,
             free=free,
@@ -853,9 +910,7 @@ class RedundancySolutionCore:
             weights=self._weights,
             planar=(vx, vy, float(self._velocity[vx] * dt)) if vx >= 0 else None,
             swivel_limits=swivel_limits,
-            preferred=preferred_step_reference(
-                x, free, lower, upper, self._velocity * dt, cfg.limit_margin, cfg.limit_gain
-            ),
+            preferred=preferred,
         )
         result = solve_step(problem, cfg.damping, cfg.max_iterations)
         dx = result.dx

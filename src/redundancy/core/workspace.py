@@ -29,6 +29,7 @@ KINEMATIC_BUFFERS = (
 )  # fmt: skip
 STATE = (
     "frame", "held_pose", "held_swivel", "latch", "redun_ref", "redun_init", "prev_q", "has_prev",
+    "escape_arm", "escape_goal", "escape_gain",
 )  # fmt: skip
 PLAN = (
     "free", "lower", "upper", "arm_role", "elbow_task", "elbow_redun", "coord_cols",

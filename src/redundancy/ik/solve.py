@@ -149,6 +149,7 @@ class IKSolver:
         max_restarts: int = 200,
         max_iterations: int = 150,
         timeout_s: float = 1.0,
+        bounds: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> IKResult:
         """See :func:`solve_ik`."""
         t0 = time.perf_counter()
@@ -176,6 +177,9 @@ class IKSolver:
             if selection[name]:
                 free[robot.active_index(name)] = 1
         lower, upper = self.lower.copy(), self.upper.copy()
+        if bounds is not None:  # narrower ranges (active coordinates, SI, the vehicle in O)
+            lower = np.maximum(lower, np.asarray(bounds[0], dtype=float))
+            upper = np.minimum(upper, np.asarray(bounds[1], dtype=float))
         fixed = free == 0
         lower[fixed] = np.minimum(lower[fixed], x_active[fixed])  # held where they are
         upper[fixed] = np.maximum(upper[fixed], x_active[fixed])
@@ -342,6 +346,9 @@ def solve_ik(
 
     Keyword options: ``frame``, ``elbows_deg``, ``offsets`` ({arm: 4 × 4 control-point offset in
     the hand frame, m}), ``position_tolerance`` [m] (1e-6), ``rotation_tolerance`` [rad]
-    (1e-5), ``max_restarts`` (200), ``max_iterations`` per descent (150), ``timeout_s`` (1 s).
+    (1e-5), ``max_restarts`` (200), ``max_iterations`` per descent (150), ``timeout_s`` (1 s;
+    ``math.inf``: only ``max_restarts`` bounds the call, so that its result does not depend on
+    the machine's speed), ``bounds`` ((lower, upper) over the active coordinates, SI, the
+    vehicle in O: narrower ranges than the model's, e.g. a core's ``plan.lower``/``plan.upper``).
     Returns an :class:`IKResult`; bad arguments raise ``ValueError`` naming them."""
     return ik_solver(robot).solve(xyzR, type, q_start, mask, seed, **options)

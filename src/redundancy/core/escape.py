@@ -1,0 +1,301 @@
+"""A way out of a stall (issue 11): when a moving hand's error stops decreasing with the
+solution at a singularity, the core computes once, with :mod:`redundancy.ik`, a configuration
+q* that reaches the targets, and replaces the moving hands' pose tasks by a joint-space
+attraction toward q* until the hands are within a hand-over distance of their targets
+(``docs/algorithms.md`` §7.7).
+
+Three parts:
+
+* :func:`track` (compiled, every cycle after the cycle): the stall detector. Cheap: a few
+  comparisons and one error per moving hand.
+* :func:`attraction_step` / :func:`attraction_step_reference`: the attraction, added to the
+  solver's preferred step (§7.6) by both implementations of the cycle, on the coordinates the
+  cycle may move; p = 0 when nothing escapes.
+* :class:`EscapeMonitor`: the state machine around both implementations (the same Python calls,
+  so that both produce the same commands): stall → q* (deterministic: a fixed restart budget,
+  no timeout) → escaping → hand-over (or cancelled: a new target, a service call, no progress).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numba import njit
+
+from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from ..model.ports import poses_to_port
+from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
+from .types import Mode, RightLeft
+
+if TYPE_CHECKING:
+    from .core import RedundancySolutionCore
+
+__all__ = ["EscapeMonitor", "attraction_step", "attraction_step_reference", "track"]
+
+STALLED = 1  # track(): a stall was detected at this cycle
+
+
+@njit(cache=True)
+def _hand_error(xyzr_a: np.ndarray, xyzr_b: np.ndarray, a: int) -> tuple[float, float]:
+    """Position [mm] and rotation [rad] distance between the poses of hand ``a`` in two
+    ``xyzR`` port vectors (mm, row-major rotations)."""
+    b = 12 * a
+    ep = math.sqrt(
+        (xyzr_a[b] - xyzr_b[b]) ** 2
+        + (xyzr_a[b + 1] - xyzr_b[b + 1]) ** 2
+        + (xyzr_a[b + 2] - xyzr_b[b + 2]) ** 2
+    )
+    tr = 0.0  # trace(Ra Rbᵀ) = Σ Ra ∘ Rb
+    for i in range(9):
+        tr += xyzr_a[b + 3 + i] * xyzr_b[b + 3 + i]
+    c = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
+    return ep, math.acos(c)
+
+
+@njit(cache=True)
+def track(
+    xyzr_in: np.ndarray,
+    xyzr_out: np.ndarray,
+    converged: bool,
+    condition: float,
+    moving: np.ndarray,
+    par: np.ndarray,
+    ring: np.ndarray,
+    last_target: np.ndarray,
+    state: np.ndarray,
+) -> int:
+    """The stall detector, after a cycle: ``xyzr_in`` its targets, ``xyzr_out`` the hands at
+    the configuration it was solved from (port units), ``converged``/``condition`` its status,
+    ``moving`` (arms,) 1 for a hand whose pose is a level-2 task. ``par`` = [position tolerance
+    [mm], angle tolerance [rad], the share the error must drop by over the window, the largest
+    condition of a stall]; ``ring`` the worst error of the last ``len(ring)`` cycles (in
+    tolerances), ``last_target`` the moving hands' targets, ``state`` = [cycles tracked, ring
+    head, already tried]. Returns :data:`STALLED` when the worst moving hand is off by more than
+    its tolerance, its error has dropped by less than ``par[2]`` of itself over the window, with
+    the same targets throughout, and σmin/σmax ≤ ``par[3]``; else 0."""
+    changed = False
+    for a in range(moving.shape[0]):
+        if moving[a] == 0:
+            continue
+        for i in range(12 * a, 12 * a + 12):
+            if xyzr_in[i] != last_target[i]:
+                changed = True
+                last_target[i] = xyzr_in[i]
+    if changed:
+        state[0] = 0
+        state[2] = 0
+    if converged or state[2] != 0:
+        state[0] = 0
+        return 0
+    score = 0.0
+    for a in range(moving.shape[0]):
+        if moving[a] != 0:
+            ep, eo = _hand_error(xyzr_in, xyzr_out, a)
+            score = max(score, ep / par[0], eo / par[1])
+    w = ring.shape[0]
+    head = state[1]
+    old = ring[head]
+    ring[head] = score
+    state[1] = (head + 1) % w
+    state[0] += 1
+    if state[0] > w and score > 1.0 and condition <= par[3] and score > (1.0 - par[2]) * old:
+        state[2] = 1
+        return STALLED
+    return 0
+
+
+def attraction_step_reference(
+    x: np.ndarray, free: np.ndarray, goal: np.ndarray, max_step: np.ndarray, gain: float
+) -> np.ndarray:
+    """The attraction toward ``goal`` (n,) from ``x`` (active coordinates, SI): ``gain`` ×
+    (goal − x) on the coordinates ``free`` (0 elsewhere), scaled as one vector so that no
+    coordinate exceeds its ``max_step`` (a straight line in joint space at most at the
+    velocity limits). ``gain`` is the share of the distance per cycle (≤ 1). NumPy; the
+    compiled :func:`attraction_step` computes the same."""
+    p = np.zeros_like(x)
+    ratio = 0.0
+    for i in range(x.shape[0]):
+        if free[i] and max_step[i] > 0.0:
+            p[i] = gain * (float(goal[i]) - float(x[i]))
+            ratio = max(ratio, abs(float(p[i])) / float(max_step[i]))
+    if ratio > 1.0:
+        p /= ratio
+    return p
+
+
+@njit(cache=True)
+def attraction_step(
+    x: np.ndarray,
+    free: np.ndarray,
+    goal: np.ndarray,
+    max_step: np.ndarray,
+    gain: float,
+    p: np.ndarray,
+) -> None:
+    """:func:`attraction_step_reference`, compiled; *adds* it to ``p``."""
+    ratio = 0.0
+    d = np.zeros(x.shape[0])
+    for i in range(x.shape[0]):
+        if free[i] and max_step[i] > 0.0:
+            d[i] = gain * (goal[i] - x[i])
+            ratio = max(ratio, abs(d[i]) / max_step[i])
+    if ratio > 1.0:
+        d /= ratio
+    for i in range(x.shape[0]):
+        p[i] += d[i]
+
+
+class EscapeMonitor:
+    """The escape state machine of one core (see the module). The core calls :meth:`before`
+    ahead of an escaping cycle, :meth:`after` after every valid cycle and :meth:`cancel` at
+    every service call."""
+
+    def __init__(self, core: RedundancySolutionCore) -> None:
+        cfg = core.config
+        self.core = core
+        n_arms = core.kinematics.n_arms
+        self.window = max(2, math.ceil(cfg.escape_window_s / core.period - 1e-9))
+        self.par = np.array([
+            cfg.position_tolerance * 1e3, cfg.angle_tolerance, cfg.escape_progress,
+            cfg.escape_condition,
+        ])  # fmt: skip
+        self.ring = np.zeros(self.window)
+        self.last_target = np.full(12 * n_arms, np.nan)
+        self.state = np.zeros(3, dtype=np.int64)
+        self.moving = np.zeros(n_arms, dtype=np.int64)
+        self._plan: Any = None
+        self.escaping = False
+        self.escapes = 0  # escapes started for the current targets (the restarts' seed)
+        self.target = np.zeros(12 * n_arms)  # the targets of the escape (port units)
+        self._progress = np.zeros(self.window)  # the distance to q* over the last window
+        self._cycles = 0
+        self.last_goal: np.ndarray | None = None  # q* of the latest escape (port units)
+
+    # ------------------------------------------------------------------ transitions
+    def cancel(self) -> None:
+        """Stop escaping and forget the stall history (a service call, new targets)."""
+        if self.escaping:
+            self._stop()
+        self.state[:] = 0
+        self.last_target[:] = np.nan
+        self.escapes = 0
+
+    def _stop(self) -> None:
+        self.escaping = False
+        self.core._escape_arm[:] = 0
+
+    def before(self, xyzr_in: Any) -> None:
+        """Ahead of a cycle while escaping: new targets cancel the escape."""
+        x = np.asarray(getattr(xyzr_in, "data", xyzr_in), dtype=float)
+        if x.shape != self.target.shape or not np.array_equal(x, self.target):
+            self.cancel()
+
+    def after(self, xyzr_in: Any, out: Any) -> None:
+        """After a valid cycle: detect a stall (and start an escape), or, while escaping, hand
+        over to the pose tasks once every moving hand is within the hand-over distance, or give
+        up when q* is no nearer than a window ago."""
+        core = self.core
+        if core._plan is not self._plan:
+            self._plan = core._plan
+            self.moving[:] = (core._plan.arm_role == ARM_MOVING) & (core.mode == Mode.CP)
+            self.cancel()
+        if not self.moving.any() or out.xyzR_out is None:
+            return
+        x = np.asarray(getattr(xyzr_in, "data", xyzr_in), dtype=float)
+        if self.escaping:
+            self._while_escaping(x, out)
+            return
+        if (
+            track(
+                x,
+                out.xyzR_out,
+                bool(out.status_out[0] == 1.0),
+                float(out.status_out[1]),
+                self.moving,
+                self.par,
+                self.ring,
+                self.last_target,
+                self.state,
+            )
+            == STALLED
+        ):
+            self._start(x, np.asarray(out.q_ref_out, dtype=float))
+
+    def _while_escaping(self, x: np.ndarray, out: Any) -> None:
+        cfg = self.core.config
+        over = True
+        for a in np.flatnonzero(self.moving):
+            ep, eo = _hand_error(x, out.xyzR_out, int(a))
+            if ep * 1e-3 > cfg.escape_handover_m or eo > cfg.escape_handover_rad:
+                over = False
+        if over or out.status_out[0] == 1.0:
+            self._stop()  # the pose tasks again; a new stall may escape again
+            self.state[:2] = 0
+            self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
+            return
+        core = self.core
+        xa = core._active_in_original(np.asarray(out.q_ref_out, dtype=float))
+        free = core._plan.free
+        step = core._velocity * core.period
+        dist = float(np.max(np.abs(core._escape_goal - xa)[free] / step[free], initial=0.0))
+        k = self._cycles % self.window
+        if self._cycles >= self.window and dist > (1.0 - cfg.escape_progress) * self._progress[k]:
+            self._stop()  # no nearer to q* (blocked, e.g. at an elbow limit): give up
+            self.state[2] = 1
+            return
+        self._progress[k] = dist
+        self._cycles += 1
+
+    def _start(self, x: np.ndarray, q: np.ndarray) -> None:
+        """Solve for q* from the command ``q`` (port units) and the targets ``x``; escape when
+        it reaches them within the cycle's bounds."""
+        from ..ik.solve import ik_solver
+
+        core = self.core
+        cfg = core.config
+        plan = core._plan
+        kin = core.kinematics
+        targets = x.copy()
+        arms = []
+        for a in range(kin.n_arms):
+            if plan.arm_role[a] == ARM_HELD:  # the held hand: a target where it is held
+                held = poses_to_port(core._layout_xyzr_out, core._held_pose)
+                targets[12 * a : 12 * a + 12] = held[12 * a : 12 * a + 12]
+            if plan.arm_role[a] != 0:
+                arms.append(a)
+        type_ = RightLeft.DUAL if len(arms) > 1 else RightLeft(arms[0])
+        names = kin.arm_names
+        elbows = {
+            names[a]: math.degrees(float(core._held_swivel[a]))
+            for a in arms
+            if plan.elbow_task[a] == ELBOW_HOLD
+        }
+        selection = dict(core._selection)
+        if core._differential:  # no sideways steps: q* keeps the vehicle's position
+            for name in core.robot.redundant_names:
+                if name in ("vehicle_x", "vehicle_y"):
+                    selection[name] = False
+        self.escapes += 1
+        result = ik_solver(core.robot).solve(
+            targets,
+            type_,
+            q,
+            selection,
+            seed=self.escapes,
+            frame=core._frame,
+            elbows_deg=elbows or None,
+            offsets={names[a]: kin.offset(a) for a in range(kin.n_arms)},
+            max_restarts=cfg.escape_restarts,
+            timeout_s=math.inf,
+            bounds=(plan.lower, plan.upper),
+        )
+        if not result.success:
+            return
+        self.last_goal = result.q
+        core._escape_goal[:] = core._active_in_original(result.q)
+        core._escape_arm[:] = self.moving
+        self.target[:] = x
+        self.escaping = True
+        self._cycles = 0
