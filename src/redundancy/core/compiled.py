@@ -319,7 +319,9 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out): 
     preferred = np.zeros(n)  # joint-limit avoidance in the null space (solver.limit_avoidance)
     preferred_step(x, free_s, lower_s, upper_s, max_step, limit_margin, limit_gain, preferred)
     if escape_arm.any():
-        attraction_step(x, free_s, escape_goal, max_step, escape_gain, preferred)
+        attraction_step(
+            x, free_s, escape_goal, max_step, escape_gain, differential, cx, cy, ct, preferred
+        )
     condition, _, _ = solve_step_compiled(
         x,
         free_s,

@@ -45,7 +45,9 @@ class CoreConfig:
       (``docs/algorithms.md`` §7.7). When, in mode 0, the worst moving hand's error (in
       tolerances) has dropped by less than ``escape_progress`` of itself over
       ``escape_window_s`` [s] with the same targets, above its tolerance, and σmin/σmax ≤
-      ``escape_condition``, the core solves the inverse kinematics once (at most
+      ``escape_condition`` — or when, at the rate of that window, it would not reach its
+      tolerance within ``escape_horizon_s`` [s] (0: never; then only a goal reached sooner, at
+      the velocity limits, is taken) — the core solves the inverse kinematics once (at most
       ``escape_restarts`` random restarts, no timeout: deterministic) from the command, within
       the cycle's bounds, with the held hand and the unselected elbows as further targets, and
       replaces the moving hands' pose tasks by an attraction toward that configuration, at
@@ -77,6 +79,7 @@ class CoreConfig:
     escape_window_s: float = 0.3
     escape_progress: float = 0.02
     escape_condition: float = 1e-3
+    escape_horizon_s: float = 10.0
     escape_gain: float = 5.0
     escape_handover_m: float = 0.01
     escape_handover_rad: float = math.radians(5.0)

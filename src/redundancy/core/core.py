@@ -895,7 +895,12 @@ class RedundancySolutionCore:
         )
         if self._escape_arm.any():
             preferred = preferred + attraction_step_reference(
-                x, free, self._escape_goal, self._velocity * dt, float(self._escape_gain[0])
+                x,
+                free,
+                self._escape_goal,
+                self._velocity * dt,
+                float(self._escape_gain[0]),
+                (vx, vy, vt) if self._differential else None,
             )
         problem = StepProblem(
             x=x,

@@ -34,7 +34,8 @@ if TYPE_CHECKING:
 
 __all__ = ["EscapeMonitor", "attraction_step", "attraction_step_reference", "track"]
 
-STALLED = 1  # track(): a stall was detected at this cycle
+STALLED = 1  # track(): a stall (no progress at a singularity) was detected at this cycle
+SLOW = 2  # track(): the error drops too slowly to reach the tolerance within the horizon
 
 
 @njit(cache=True)
@@ -70,11 +71,13 @@ def track(
     the configuration it was solved from (port units), ``converged``/``condition`` its status,
     ``moving`` (arms,) 1 for a hand whose pose is a level-2 task. ``par`` = [position tolerance
     [mm], angle tolerance [rad], the share the error must drop by over the window, the largest
-    condition of a stall]; ``ring`` the worst error of the last ``len(ring)`` cycles (in
-    tolerances), ``last_target`` the moving hands' targets, ``state`` = [cycles tracked, ring
-    head, already tried]. Returns :data:`STALLED` when the worst moving hand is off by more than
-    its tolerance, its error has dropped by less than ``par[2]`` of itself over the window, with
-    the same targets throughout, and σmin/σmax ≤ ``par[3]``; else 0."""
+    condition of a stall, the horizon [cycles] (0: none), out: the projected cycles to go];
+    ``ring`` the worst error of the last ``len(ring)`` cycles (in tolerances), ``last_target``
+    the moving hands' targets, ``state`` = [cycles tracked, ring head, already tried]. With the
+    same targets throughout the window and the worst moving hand off by more than its
+    tolerance, returns :data:`STALLED` when its error has dropped by less than ``par[2]`` of
+    itself over the window with σmin/σmax ≤ ``par[3]``, :data:`SLOW` when, at the rate of the
+    window, it would not reach its tolerance within the horizon; else 0."""
     changed = False
     for a in range(moving.shape[0]):
         if moving[a] == 0:
@@ -100,25 +103,46 @@ def track(
     ring[head] = score
     state[1] = (head + 1) % w
     state[0] += 1
-    if state[0] > w and score > 1.0 and condition <= par[3] and score > (1.0 - par[2]) * old:
+    if state[0] <= w or score <= 1.0:
+        return 0
+    if condition <= par[3] and score > (1.0 - par[2]) * old:
         state[2] = 1
         return STALLED
+    drop = old - score
+    if par[4] > 0.0 and drop * par[4] < (score - 1.0) * w:
+        par[5] = (score - 1.0) * w / drop if drop > 0.0 else math.inf
+        state[2] = 1
+        return SLOW
     return 0
 
 
 def attraction_step_reference(
-    x: np.ndarray, free: np.ndarray, goal: np.ndarray, max_step: np.ndarray, gain: float
+    x: np.ndarray,
+    free: np.ndarray,
+    goal: np.ndarray,
+    max_step: np.ndarray,
+    gain: float,
+    drive: tuple[int, int, int] | None = None,
 ) -> np.ndarray:
     """The attraction toward ``goal`` (n,) from ``x`` (active coordinates, SI): ``gain`` ×
     (goal − x) on the coordinates ``free`` (0 elsewhere), scaled as one vector so that no
     coordinate exceeds its ``max_step`` (a straight line in joint space at most at the
-    velocity limits). ``gain`` is the share of the distance per cycle (≤ 1). NumPy; the
-    compiled :func:`attraction_step` computes the same."""
+    velocity limits). ``gain`` is the share of the distance per cycle (≤ 1). ``drive`` = the
+    columns (x, y, θ) of a differential base, whose column x is then its forward distance (the
+    solver's, :mod:`redundancy.solver.differential`): it gets the distance to the goal along
+    the heading. NumPy; the compiled :func:`attraction_step` computes the same."""
     p = np.zeros_like(x)
     ratio = 0.0
     for i in range(x.shape[0]):
         if free[i] and max_step[i] > 0.0:
             p[i] = gain * (float(goal[i]) - float(x[i]))
+    if drive is not None and free[drive[0]]:
+        cx, cy, ct = drive
+        c, s = math.cos(float(x[ct])), math.sin(float(x[ct]))
+        p[cx] = gain * (c * (float(goal[cx]) - float(x[cx])) + s * (float(goal[cy]) - float(x[cy])))
+        p[cy] = 0.0
+    for i in range(x.shape[0]):
+        if max_step[i] > 0.0:
             ratio = max(ratio, abs(float(p[i])) / float(max_step[i]))
     if ratio > 1.0:
         p /= ratio
@@ -132,14 +156,25 @@ def attraction_step(
     goal: np.ndarray,
     max_step: np.ndarray,
     gain: float,
+    differential: bool,
+    cx: int,
+    cy: int,
+    ct: int,
     p: np.ndarray,
 ) -> None:
-    """:func:`attraction_step_reference`, compiled; *adds* it to ``p``."""
+    """:func:`attraction_step_reference`, compiled (``differential`` and the columns in place
+    of ``drive``); *adds* it to ``p``."""
     ratio = 0.0
     d = np.zeros(x.shape[0])
     for i in range(x.shape[0]):
         if free[i] and max_step[i] > 0.0:
             d[i] = gain * (goal[i] - x[i])
+    if differential and free[cx]:
+        c, s = math.cos(x[ct]), math.sin(x[ct])
+        d[cx] = gain * (c * (goal[cx] - x[cx]) + s * (goal[cy] - x[cy]))
+        d[cy] = 0.0
+    for i in range(x.shape[0]):
+        if max_step[i] > 0.0:
             ratio = max(ratio, abs(d[i]) / max_step[i])
     if ratio > 1.0:
         d /= ratio
@@ -159,7 +194,7 @@ class EscapeMonitor:
         self.window = max(2, math.ceil(cfg.escape_window_s / core.period - 1e-9))
         self.par = np.array([
             cfg.position_tolerance * 1e3, cfg.angle_tolerance, cfg.escape_progress,
-            cfg.escape_condition,
+            cfg.escape_condition, cfg.escape_horizon_s / core.period, 0.0,
         ])  # fmt: skip
         self.ring = np.zeros(self.window)
         self.last_target = np.full(12 * n_arms, np.nan)
@@ -207,21 +242,24 @@ class EscapeMonitor:
         if self.escaping:
             self._while_escaping(x, out)
             return
-        if (
-            track(
-                x,
-                out.xyzR_out,
-                bool(out.status_out[0] == 1.0),
-                float(out.status_out[1]),
-                self.moving,
-                self.par,
-                self.ring,
-                self.last_target,
-                self.state,
-            )
-            == STALLED
-        ):
-            self._start(x, np.asarray(out.q_ref_out, dtype=float))
+        found = track(
+            x,
+            out.xyzR_out,
+            bool(out.status_out[0] == 1.0),
+            float(out.status_out[1]),
+            self.moving,
+            self.par,
+            self.ring,
+            self.last_target,
+            self.state,
+        )
+        if found:
+            # a slow approach is left only for a goal reached sooner than projected
+            limit = float(self.par[5]) if found == SLOW else math.inf
+            self._start(x, np.asarray(out.q_ref_out, dtype=float), limit)
+            if not self.escaping and self.escapes < self.core.config.escape_attempts:
+                self.state[:2] = 0  # try again after another window (another seed)
+                self.state[2] = 0
 
     def _while_escaping(self, x: np.ndarray, out: Any) -> None:
         cfg = self.core.config
@@ -235,22 +273,41 @@ class EscapeMonitor:
             self.state[:2] = 0
             self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
             return
-        core = self.core
-        xa = core._active_in_original(np.asarray(out.q_ref_out, dtype=float))
-        free = core._plan.free
-        step = core._velocity * core.period
-        dist = float(np.max(np.abs(core._escape_goal - xa)[free] / step[free], initial=0.0))
+        dist = self._distance(np.asarray(out.q_ref_out, dtype=float), self.core._escape_goal)
+        if dist <= 0.5:  # at q* (a differential base: but for its sideways offset)
+            self._stop()
+            self.state[:2] = 0
+            self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
+            return
         k = self._cycles % self.window
         if self._cycles >= self.window and dist > (1.0 - cfg.escape_progress) * self._progress[k]:
             self._stop()  # no nearer to q* (blocked, e.g. at an elbow limit): give up
-            self.state[2] = 1
+            self.state[:2] = 0
+            self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
             return
         self._progress[k] = dist
         self._cycles += 1
 
-    def _start(self, x: np.ndarray, q: np.ndarray) -> None:
+    def _distance(self, q: np.ndarray, goal: np.ndarray) -> float:
+        """How many cycles at the velocity limits the configuration ``q`` (port units) is from
+        ``goal`` (active, SI, in O), over the coordinates the cycle moves; for a differential
+        base its position counts along its heading only (it cannot step sideways)."""
+        core = self.core
+        xa = core._active_in_original(q)
+        free = core._plan.free.astype(bool)
+        step = core._velocity * core.period
+        d = np.abs(goal - xa)
+        if core._differential:
+            cx, cy, ct = core._vehicle
+            c, s = math.cos(float(xa[ct])), math.sin(float(xa[ct]))
+            d[cx] = abs(c * (goal[cx] - xa[cx]) + s * (goal[cy] - xa[cy]))
+            d[cy] = 0.0
+        return float(np.max(d[free] / step[free], initial=0.0))
+
+    def _start(self, x: np.ndarray, q: np.ndarray, limit: float) -> None:
         """Solve for q* from the command ``q`` (port units) and the targets ``x``; escape when
-        it reaches them within the cycle's bounds."""
+        it reaches them within the cycle's bounds and, at the velocity limits, in fewer than
+        ``limit`` cycles."""
         from ..ik.solve import ik_solver
 
         core = self.core
@@ -272,29 +329,38 @@ class EscapeMonitor:
             for a in arms
             if plan.elbow_task[a] == ELBOW_HOLD
         }
-        selection = dict(core._selection)
-        if core._differential:  # no sideways steps: q* keeps the vehicle's position
-            for name in core.robot.redundant_names:
-                if name in ("vehicle_x", "vehicle_y"):
-                    selection[name] = False
+        selections = [dict(core._selection)]
+        if core._differential:  # no sideways steps: first a q* at the vehicle's position
+            fixed = dict(core._selection)
+            for name, col in core._axis_column.items():
+                if col is not None and col in core._vehicle[:2]:
+                    fixed[name] = False
+            if fixed != selections[0]:
+                selections.insert(0, fixed)
         self.escapes += 1
-        result = ik_solver(core.robot).solve(
-            targets,
-            type_,
-            q,
-            selection,
-            seed=self.escapes,
-            frame=core._frame,
-            elbows_deg=elbows or None,
-            offsets={names[a]: kin.offset(a) for a in range(kin.n_arms)},
-            max_restarts=cfg.escape_restarts,
-            timeout_s=math.inf,
-            bounds=(plan.lower, plan.upper),
-        )
+        for selection in selections:
+            result = ik_solver(core.robot).solve(
+                targets,
+                type_,
+                q,
+                selection,
+                seed=self.escapes,
+                frame=core._frame,
+                elbows_deg=elbows or None,
+                offsets={names[a]: kin.offset(a) for a in range(kin.n_arms)},
+                max_restarts=cfg.escape_restarts,
+                timeout_s=math.inf,
+                bounds=(plan.lower, plan.upper),
+            )
+            if result.success:
+                break
         if not result.success:
             return
+        goal = core._active_in_original(result.q)
+        if math.isfinite(limit) and self._distance(q, goal) >= limit:
+            return
         self.last_goal = result.q
-        core._escape_goal[:] = core._active_in_original(result.q)
+        core._escape_goal[:] = goal
         core._escape_arm[:] = self.moving
         self.target[:] = x
         self.escaping = True
