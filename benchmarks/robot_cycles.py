@@ -9,6 +9,8 @@ shared machine's noise slows all alike):
   DUAL) in closed loop (``q_cur_in`` = the last ``q_ref_out``);
 * ``bare``: one bare damped-least-squares step of the DUAL task stack's size, 12 × n_active
   (:mod:`benchmarks.bare_step`: SVD, damped pseudo-inverse, product — nothing else);
+* ``no_escape``: ``execute`` with ``CoreConfig(escape=False)`` (the stall monitor of
+  :mod:`redundancy.core.escape` off): its cost in normal cycles;
 * ``pink``: pink (``pin-pink``, DAQP) on the core's reduced Pinocchio model of the same robot,
   ``FrameTask`` on both hands chasing the same targets, the torso couplings as hard
   ``LinearHolonomicTask`` constraints, its default configuration and velocity limits. pink has no
@@ -64,8 +66,11 @@ def _targets(robot: rd.RobotDescription, cycles: int) -> tuple[np.ndarray, np.nd
 
 
 class _CoreLoop:
-    def __init__(self, robot: rd.RobotDescription, targets: np.ndarray, q: np.ndarray) -> None:
-        self.core = rd.RedundancySolutionCore(period=PERIOD, robot=robot)
+    def __init__(
+        self, robot: rd.RobotDescription, targets: np.ndarray, q: np.ndarray, escape: bool = True
+    ) -> None:
+        config = rd.CoreConfig(escape=escape)
+        self.core = rd.RedundancySolutionCore(period=PERIOD, robot=robot, config=config)
         assert self.core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False).ok
         self.targets, self.q, self.k = targets, q, 0
 
@@ -144,6 +149,7 @@ def measure(
     q, targets = _targets(robot, 2000)
     contenders: dict[str, Contender] = {
         "execute": _CoreLoop(robot, targets, q),
+        "no_escape": _CoreLoop(robot, targets, q, escape=False),
         "bare": Call(make_bare_step(rows=12, cols=robot.n_active)),
     }
     try:
@@ -173,6 +179,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 cell(pink),
                 f"{cyc.median_us / bare.median_us:.2f}×",
                 f"{pink.median_us / cyc.median_us:.2f}×" if pink is not None else "n/a",
+                cell(stats["no_escape"]),
+                f"{cyc.median_us / stats['no_escape'].median_us:.3f}×",
             ]
         )
     header = [
@@ -184,6 +192,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "pink + DAQP",
         "cycle / bare",
         "pink / cycle",
+        "execute, escape off",
+        "escape on / off",
     ]
     print(f"Median (p90) µs per call, {rounds * block} calls each, interleaved per robot.\n")
     print("\n".join(table(header, rows)))

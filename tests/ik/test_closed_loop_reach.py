@@ -10,8 +10,9 @@ import redundancy as rd
 from redundancy.ik.reach import closed_loop_reach
 from redundancy.solver.limit_avoidance import preferred_step, preferred_step_reference
 
-# measured at commit time (seed 0, 30 s each; docs/benchmarks.md): the floor the suite holds
-FLOOR = {"smartpal5": 0.85, "tiago_dual": 0.8, "pr2": 0.8, "tiago_pro": 0.8}
+# measured at commit time (seed 0, 30 s each, the escape of algorithms §7.7 on: 20/20 on every
+# robot; docs/benchmarks.md): the floor the suite holds (one miss of 20 allowed)
+FLOOR = {"smartpal5": 0.95, "tiago_dual": 0.95, "pr2": 0.95, "tiago_pro": 0.95}
 
 
 @pytest.mark.parametrize("name", rd.shipped_robots())
@@ -69,3 +70,69 @@ def test_limit_avoidance_on_both_implementations_agree_and_keep_the_guarantees(n
     after = hold.current_values(start)
     assert after is not None
     assert np.abs(after[0] - out[0])[[0, 1, 2, 12, 13, 14]].max() <= 0.1  # mm
+
+
+def _run(core: rd.RedundancySolutionCore, target: np.ndarray, cycles: int) -> tuple[bool, int]:
+    q = core.robot.home_port()
+    escapes, was = 0, False
+    for _ in range(cycles):
+        out = core.execute(q, target)
+        assert out.q_ref_out is not None
+        escapes += int(core.escaping and not was)
+        was = core.escaping
+        if out.status_out[0] == 1.0:
+            return True, escapes
+        q = out.q_ref_out
+    return False, escapes
+
+
+def test_a_stall_without_the_escape_is_reached_with_it_and_both_implementations_agree() -> None:
+    from redundancy.ik import random_targets
+
+    from ..core.loop import ClosedLoop
+
+    robot = rd.load_robot("smartpal5")
+    _, poses = random_targets(robot, 20, seed=0)
+    target = poses[19]  # stalls at J4/J6/J7 limits with σmin/σmax ≈ 0 (docs/benchmarks.md)
+    off = rd.RedundancySolutionCore(robot=robot, config=rd.CoreConfig(escape=False))
+    assert _run(off, target, 3000) == (False, 0)
+    reached, escapes = _run(rd.RedundancySolutionCore(robot=robot), target, 3000)
+    assert reached and escapes >= 1
+    # the escape in lockstep: reference (limits and velocities checked every cycle) and compiled
+    ref = rd.RedundancySolutionCore(robot=robot, implementation="reference")
+    fast = rd.RedundancySolutionCore(robot=robot)
+    for core in (ref, fast):
+        core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
+    loop = ClosedLoop(ref, robot.home_port())
+    flagged = 0
+    for _ in range(700):
+        b = fast.execute(loop.q.copy(), target)
+        a = loop.step(target)
+        np.testing.assert_allclose(b.q_ref_out, a.q_ref_out, atol=1e-7, rtol=0)
+        assert a.escaping == b.escaping
+        flagged += int(a.escaping)
+        if a.status_out[0] == 1.0:
+            break
+    assert flagged > 0 and a.status_out[0] == 1.0
+    # at rest on the target: no escape, the hands stay
+    start = loop.q.copy()
+    for _ in range(100):
+        out = fast.execute(start, target)
+        assert not fast.escaping and out.status_out[0] == 1.0
+        start = np.asarray(out.q_ref_out)
+
+
+def test_a_new_target_cancels_the_escape() -> None:
+    from redundancy.ik import random_targets
+
+    robot = rd.load_robot("smartpal5")
+    _, poses = random_targets(robot, 20, seed=0)
+    core = rd.RedundancySolutionCore(robot=robot)
+    q = robot.home_port()
+    for _ in range(3000):
+        q = np.asarray(core.execute(q, poses[19]).q_ref_out)
+        if core.escaping:
+            break
+    assert core.escaping
+    out = core.execute(q, poses[3])
+    assert out.escaping is False and not core.escaping  # cancelled before the cycle

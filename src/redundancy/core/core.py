@@ -616,11 +616,12 @@ class RedundancySolutionCore:
 
     def _active_in_original(self, q_port: np.ndarray) -> np.ndarray:
         """The active coordinates (SI) of ``q_port`` with the vehicle in O."""
-        x = q_port * self._to_si
+        x: np.ndarray = np.asarray(q_port, dtype=float) * self._to_si
         vs = self._vehicle_slots
         if vs[0] >= 0:
             x[vs[0]], x[vs[1]], x[vs[2]] = self._frame.to_original(x[vs[0]], x[vs[1]], x[vs[2]])
-        return x[self._active]
+        out: np.ndarray = x[self._active]
+        return out
 
     def _execute(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any) -> CycleOutput:
         try:
