@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.config import CoreConfig
 from ..core.core import RedundancySolutionCore
 from ..core.types import Mode, RightLeft
 from ..kinematics import Kinematics
@@ -101,8 +102,10 @@ def closed_loop_reach(
     period: float = 0.01,
     implementation: str = "compiled",
     progress: Callable[[int], None] | None = None,
+    config: CoreConfig | None = None,
 ) -> LoopReach:
-    """Run the closed loop on ``n`` random reachable dual-arm targets (see the module)."""
+    """Run the closed loop on ``n`` random reachable dual-arm targets (see the module), with
+    the core's ``config`` (default :class:`CoreConfig`)."""
     _, poses = random_targets(robot, n, seed)
     home = robot.home_port()
     cycles_max = round(duration_s / period)
@@ -111,7 +114,9 @@ def closed_loop_reach(
     final_mm, final_deg = np.zeros(n), np.zeros(n)
     total_s, total_cycles = 0.0, 0
     for k in range(n):
-        core = RedundancySolutionCore(period=period, robot=robot, implementation=implementation)
+        core = RedundancySolutionCore(
+            period=period, robot=robot, config=config, implementation=implementation
+        )
         core.select_mode(Mode.CP, RightLeft.DUAL, False)
         q = home.copy()
         target = poses[k]
