@@ -59,8 +59,7 @@ def _hand_error(xyzr_a: np.ndarray, xyzr_b: np.ndarray, a: int) -> tuple[float, 
 def track(
     xyzr_in: np.ndarray,
     xyzr_out: np.ndarray,
-    converged: bool,
-    condition: float,
+    status: np.ndarray,
     moving: np.ndarray,
     par: np.ndarray,
     ring: np.ndarray,
@@ -68,7 +67,8 @@ def track(
     state: np.ndarray,
 ) -> int:
     """The stall detector, after a cycle: ``xyzr_in`` its targets, ``xyzr_out`` the hands at
-    the configuration it was solved from (port units), ``converged``/``condition`` its status,
+    the configuration it was solved from (port units), ``status`` its ``status_out``
+    (converged, σmin/σmax),
     ``moving`` (arms,) 1 for a hand whose pose is a level-2 task. ``par`` = [position tolerance
     [mm], angle tolerance [rad], the share the error must drop by over the window, the largest
     condition of a stall, the horizon [cycles] (0: none), out: the projected cycles to go];
@@ -78,6 +78,8 @@ def track(
     tolerance, returns :data:`STALLED` when its error has dropped by less than ``par[2]`` of
     itself over the window with σmin/σmax ≤ ``par[3]``, :data:`SLOW` when, at the rate of the
     window, it would not reach its tolerance within the horizon; else 0."""
+    converged = status[0] == 1.0
+    condition = status[1]
     changed = False
     for a in range(moving.shape[0]):
         if moving[a] == 0:
@@ -201,6 +203,7 @@ class EscapeMonitor:
         self.state = np.zeros(3, dtype=np.int64)
         self.moving = np.zeros(n_arms, dtype=np.int64)
         self._plan: Any = None
+        self._any_moving = False
         self.escaping = False
         self.escapes = 0  # escapes started for the current targets (the restarts' seed)
         self.target = np.zeros(12 * n_arms)  # the targets of the escape (port units)
@@ -235,18 +238,22 @@ class EscapeMonitor:
         if core._plan is not self._plan:
             self._plan = core._plan
             self.moving[:] = (core._plan.arm_role == ARM_MOVING) & (core.mode == Mode.CP)
+            self._any_moving = bool(self.moving.any())
             self.cancel()
-        if not self.moving.any() or out.xyzR_out is None:
+        if not self._any_moving:
             return
-        x = np.asarray(getattr(xyzr_in, "data", xyzr_in), dtype=float)
+        x = (
+            xyzr_in
+            if type(xyzr_in) is np.ndarray
+            else np.asarray(getattr(xyzr_in, "data", xyzr_in), dtype=float)
+        )
         if self.escaping:
             self._while_escaping(x, out)
             return
         found = track(
             x,
             out.xyzR_out,
-            bool(out.status_out[0] == 1.0),
-            float(out.status_out[1]),
+            out.status_out,
             self.moving,
             self.par,
             self.ring,
