@@ -48,6 +48,19 @@ class CoreConfig:
       d_safe = ``collision_safe_distance`` [m] (0.02), so the distance does not fall below
       d_safe. The distances are computed and reported (``out.min_distance_mm``,
       ``out.closest_pair``) also when it is off.
+    * ``escape`` (on by default) and ``escape_*``: the way out of a stall
+      (``docs/algorithms.md`` §7.7). When, in mode 0, the worst moving hand's error (in
+      tolerances) has dropped by less than ``escape_progress`` of itself over
+      ``escape_window_s`` [s] with the same targets, above its tolerance, and σmin/σmax ≤
+      ``escape_condition`` — or when, at the rate of that window, it would not reach its
+      tolerance within ``escape_horizon_s`` [s] (0: never; then only a goal reached sooner, at
+      the velocity limits, is taken) — the core solves the inverse kinematics once (at most
+      ``escape_restarts`` random restarts, no timeout: deterministic) from the command, within
+      the cycle's bounds, with the held hand and the unselected elbows as further targets, and
+      replaces the moving hands' pose tasks by an attraction toward that configuration, at
+      ``escape_gain`` [1/s] × the distance (at most the velocity limits), until every moving hand
+      is within ``escape_handover_m`` [m] and ``escape_handover_rad`` [rad] of its target (then
+      the pose tasks again); at most ``escape_attempts`` escapes per target.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
@@ -69,6 +82,16 @@ class CoreConfig:
     swivel_fade: tuple[float, float, float, float] = (0.02, 0.1, 0.004, 0.02)
     limit_margin: float = 0.0  # off by default (docs/algorithms.md §7.6)
     limit_gain: float = 0.3
+    escape: bool = True
+    escape_window_s: float = 0.3
+    escape_progress: float = 0.02
+    escape_condition: float = 1e-3
+    escape_horizon_s: float = 10.0
+    escape_gain: float = 5.0
+    escape_handover_m: float = 0.01
+    escape_handover_rad: float = math.radians(5.0)
+    escape_restarts: int = 50
+    escape_attempts: int = 3
     collision_avoidance: bool = True
     collision_safe_distance: float = 0.02
     collision_influence_distance: float = 0.10
