@@ -37,6 +37,8 @@ from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
+from redundancy.apps.arguments import dds_domain, fraction, positive_float
+
 if TYPE_CHECKING:
     from redundancy.rtc import (
         Component,
@@ -89,26 +91,6 @@ PARENT_CHECK_S = 0.5
 """How often ``--exit-with-parent`` checks that the parent process is alive [s]."""
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
-
-
-def _domain(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 0 <= value <= 232:
-        raise argparse.ArgumentTypeError(f"a DDS domain id is 0..232, got {value}")
-    return value
-
-
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy component``."""
     parser.add_argument("name", metavar="NAME", help="the component (its name in the file)")
@@ -141,21 +123,21 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--domain",
-        type=_domain,
+        type=dds_domain,
         default=None,
         metavar="N",
         help="DDS domain id (default: $REDUNDANCY_DDS_DOMAIN, $ROS_DOMAIN_ID, else 0)",
     )
     parser.add_argument(
         "--duration",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         metavar="S",
         help="stop after S seconds (default: run until SIGINT/SIGTERM)",
     )
     parser.add_argument(
         "--period",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         metavar="S",
         help="execution period [s] (default: the system file's)",
@@ -170,7 +152,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--timeout",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         metavar="S",
         help="service-call time-out [s] (default: $REDUNDANCY_DDS_TIMEOUT_S, else 1)",
@@ -192,7 +174,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--slot",
-        type=_fraction,
+        type=fraction,
         default=None,
         metavar="F",
         help="with --align: step at F·period into each period instead (0 ≤ F < 1)",
@@ -319,18 +301,6 @@ def jitter_model(text: str) -> JitterModel:
         return JitterModel.parse(text)
     except ValueError as error:
         raise argparse.ArgumentTypeError(str(error)) from None
-
-
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(
-            f"expected a fraction of the period in [0, 1), got {text!r}"
-        )
-    return value
 
 
 def slot_offset_s(description: SystemDescription, name: str, period_s: float) -> float:

@@ -28,6 +28,8 @@ import time
 from fractions import Fraction
 from typing import TYPE_CHECKING, Protocol, TextIO
 
+from redundancy.apps.arguments import positive_float
+
 if TYPE_CHECKING:
     import numpy as np
     import numpy.typing as npt
@@ -58,16 +60,6 @@ class Writer(Protocol):
     def __call__(self, line: str = "") -> None: ...
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
-
-
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy demo``."""
     parser.add_argument(
@@ -79,21 +71,21 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--duration",
-        type=_positive_float,
+        type=positive_float,
         default=2.0,
         metavar="S",
         help="simulated time of the closed loop [s] (default: 2.0)",
     )
     parser.add_argument(
         "--period",
-        type=_positive_float,
+        type=positive_float,
         default=0.01,
         metavar="S",
         help="control period [s] (default: 0.01)",
     )
     parser.add_argument(
         "--every",
-        type=_positive_float,
+        type=positive_float,
         default=0.25,
         metavar="S",
         help="simulated time between rows of the closed-loop table [s] (default: 0.25)",

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from redundancy.apps.arguments import positive_float
 from redundancy.apps.component import jitter_model  # stdlib-only at import, as this module
 
 if TYPE_CHECKING:
@@ -168,14 +169,6 @@ class RunResult:
 
 
 # ================================================================================ the CLI
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -202,7 +195,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-video", action="store_true", help="do not render video.mp4")
     parser.add_argument(
         "--period",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         metavar="S",
         help="control period [s] of every component and the execution context "

@@ -20,11 +20,12 @@ Only the standard library is imported at module level (``redundancy --help`` sta
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+from redundancy.apps.arguments import positive_float, tcp_port
 
 if TYPE_CHECKING:
     from redundancy.apps.viewer import ViewerSession
@@ -55,26 +56,6 @@ Security: the page can command the robot and has no login. It binds 127.0.0.1 (t
 only) unless --host names another interface. See docs/viewer.md. Stop with Ctrl-C."""
 
 
-def _port(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"a port is 0..65535, got {value}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
-
-
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy view``."""
     parser.add_argument(
@@ -90,7 +71,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "(default: smartpal5)",
     )  # fmt: skip
     parser.add_argument(
-        "--port", type=_port, default=8080, metavar="N",
+        "--port", type=tcp_port, default=8080, metavar="N",
         help="TCP port of the page (default: 8080; the next free one if taken; 0: any free)",
     )  # fmt: skip
     parser.add_argument(
@@ -121,14 +102,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "$REDUNDANCY_DDS_NAMESPACE, else none)",
     )  # fmt: skip
     parser.add_argument(
-        "--period", type=_positive_float, default=None, metavar="S",
+        "--period", type=positive_float, default=None, metavar="S",
         help="control period [s] (default: the system file's, 0.01)",
     )  # fmt: skip
     parser.add_argument(
         "--paused", action="store_true", help="start paused (press Play on the page)"
     )
     parser.add_argument(
-        "--run-for", type=_positive_float, default=None, metavar="S",
+        "--run-for", type=positive_float, default=None, metavar="S",
         help="serve for S seconds of wall time, then exit (default: until Ctrl-C)",
     )  # fmt: skip
 
