@@ -173,3 +173,23 @@ def test_home_is_comfortable(robot: RobotDescription) -> None:
         s = np.linalg.svd(J, compute_uv=False)
         assert s[-1] / s[0] > 0.02
     np.testing.assert_array_equal(robot.home_port(), np.round(x / robot.to_si, 9))
+
+
+def test_numbers_in_scientific_notation_are_numbers(tmp_path: Path) -> None:
+    """Robot, system and scenario files share one YAML loader that reads ``1e-2`` as a number
+    (PyYAML's YAML 1.1 reads it as a string, which the schema would refuse)."""
+    import yaml
+
+    from redundancy._yaml import Loader
+
+    assert yaml.load("[1e-3, 2E5, -1.5e+2, .inf, 7]", Loader=Loader) == [
+        1e-3, 2e5, -150.0, float("inf"), 7,
+    ]  # fmt: skip
+    doc = synthetic_robot()
+    doc["home"]["torso_lift_joint"] = 0.125
+    path = write_robot(tmp_path, doc)
+    text = path.read_text()
+    assert "torso_lift_joint: 0.125" in text
+    path.write_text(text.replace("torso_lift_joint: 0.125", "torso_lift_joint: 125e-3"))
+    robot = load_robot(path)
+    assert robot.home_port()[robot.index("lift")] == pytest.approx(125.0)  # mm

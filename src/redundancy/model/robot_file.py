@@ -19,6 +19,8 @@ from typing import Any
 import jsonschema  # type: ignore[import-untyped]
 import yaml
 
+from redundancy._yaml import Loader
+
 __all__ = ["SCHEMA_PATH", "Locations", "RobotFileError", "read_robot_file", "robot_file_schema"]
 
 SCHEMA_PATH = Path(__file__).parent / "data" / "robot-file.schema.json"
@@ -113,11 +115,11 @@ def read_robot_file(path: Path) -> tuple[dict[str, Any], Locations]:
         raise RobotFileError(path, 0, "(document)", f"cannot read the file: {exc}") from None
     lines: dict[KeyPath, int] = {}
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=Loader)
         if node is not None:
             lines[()] = node.start_mark.line + 1
             _marks(node, (), lines, path)
-        doc = yaml.safe_load(text)
+        doc = yaml.load(text, Loader=Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else 0

@@ -24,6 +24,7 @@ from typing import Any, Literal
 
 import yaml
 
+from redundancy._yaml import Loader as _Loader
 from redundancy.rtc.errors import SourceLocation, SystemFileError
 from redundancy.rtc.naming import is_valid_name
 from redundancy.rtc.ports import DEFAULT_FIFO_LENGTH, POLICY_KINDS, ConnectorPolicy
@@ -33,29 +34,6 @@ CONTEXT_KINDS: tuple[ContextKind, ...] = ("stepped", "realtime")
 DEFAULT_PERIOD_S = 0.001
 
 _STR = "tag:yaml.org,2002:str"
-_FLOAT = "tag:yaml.org,2002:float"
-
-
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads ``1e-3`` and ``2E5`` as floats."""
-
-
-_Loader.yaml_implicit_resolvers = {
-    first: [(tag, regexp) for tag, regexp in resolvers if tag != _FLOAT]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-_Loader.add_implicit_resolver(
-    _FLOAT,
-    re.compile(
-        r"""^(?:[-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
-        |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.VERBOSE,
-    ),
-    list("-+0123456789."),
-)
 
 
 @dataclass(frozen=True, slots=True)
