@@ -168,7 +168,6 @@ class RedundancySolutionCore:
         self._to_si = r.to_si
         self._active = np.array(r.active)
         self._n = r.n_active
-        self._arm_cols = [np.array(r.active_arm(a)) for a in self.kinematics.arm_names]
         # the base's active columns and slots (x, y, θ); -1 for a fixed base (no base axes)
         self._vehicle = r.active_vehicle if r.vehicle is not None else (-1, -1, -1)
         self._differential = r.base_kind == "differential"  # no sideways steps (solver.drive_*)

@@ -1,8 +1,9 @@
 """The cycle plan: what the service state (mode, type, HOLD, selection, limits) means for the
 solver, computed once per service call and read by every cycle.
 
-Both implementations of the cycle — the readable reference (:mod:`.reference`) and the compiled
-one (:mod:`.compiled`) — interpret the same plan, so the mode logic lives here only.
+Both implementations of the cycle — the readable reference (``RedundancySolutionCore._cycle`` in
+:mod:`.core`) and the compiled one (:mod:`.compiled`) — interpret the same plan, so the mode
+logic lives here only.
 """
 
 from __future__ import annotations

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.apps.report.mcap_log import decode_string, decode_values
 from redundancy.core.types import ReturnID
 from redundancy.model import RobotDescription, load_robot
 from redundancy.model.ports import port_catalog
@@ -69,8 +70,6 @@ ROLES: dict[str, tuple[str | None, str]] = {
 """How each value the viewer shows is found in a log (module documentation)."""
 PHASE_TOPIC = "Planner/phase"
 STRING = "std_msgs/msg/String"
-VALUES_OFFSET = 20
-"""Byte offset of the first float64 in a port message (``report.mcap_log``)."""
 
 
 class ReplayError(Exception):
@@ -102,23 +101,6 @@ class Recording:
     metadata: dict[str, str] = field(default_factory=dict)
     start_s: float = 0.0
     end_s: float = 0.0
-
-
-def _decode(data: bytes) -> tuple[float, ...]:
-    """The values of a ``Float64MultiArray`` CDR message with an empty layout."""
-    try:
-        from redundancy.apps.report.mcap_log import decode_values
-    except ImportError:  # the format is documented; decode it here
-        (n,) = struct.unpack_from("<I", data, 12)
-        return struct.unpack_from(f"<{n}d", data, VALUES_OFFSET)
-    return decode_values(data)
-
-
-def _decode_string(data: bytes) -> str:
-    """The text of a ``std_msgs/msg/String`` CDR message (header, uint32 length with the NUL,
-    bytes)."""
-    (n,) = struct.unpack_from("<I", data, 4)
-    return data[8 : 8 + n - 1].decode("utf-8")
 
 
 def _relative(topic: str) -> str:
@@ -164,7 +146,7 @@ def read_recording(source: str | Path) -> Recording:
                     continue
                 if schema is not None and schema.name == STRING:
                     if name == PHASE_TOPIC:
-                        phases.append((t, _phase_label(json.loads(_decode_string(message.data)))))
+                        phases.append((t, _phase_label(json.loads(decode_string(message.data)))))
                     continue
                 if channel.id not in rows:
                     rows[channel.id] = ([], [])
@@ -173,7 +155,7 @@ def read_recording(source: str | Path) -> Recording:
                     readers[channel.id] = [r.strip() for r in text.split(",") if r.strip()]
                 stamps, values = rows[channel.id]
                 stamps.append(t)
-                values.append(_decode(message.data))
+                values.append(decode_values(message.data))
         with path.open("rb") as stream:
             for record in make_reader(stream).iter_metadata():
                 if record.name == "run":
