@@ -179,13 +179,6 @@ class TrajectoryGenerator:
     def n_poses(self) -> int:
         return len(self._positions)
 
-    def group_index(self, name: str) -> int:
-        """Position of the group called ``name`` in :attr:`groups`."""
-        for i, group in enumerate(self.groups):
-            if group.name == name:
-                return i
-        raise KeyError(f"no axis group {name!r}; groups: {[g.name for g in self.groups]}")
-
     def retarget_pose(self, now: float, k: int, target: npt.ArrayLike, duration: float) -> None:
         """Move pose ``k`` to ``target`` (4×4, metres) in ``duration`` seconds from ``now``:
         position and rotation with the same start and duration."""
@@ -230,16 +223,6 @@ class TrajectoryGenerator:
         channel.retarget(now, target[~passthrough], duration)
         self._axes[index[passthrough]] = target[passthrough]
 
-    def pose_state(self, now: float, k: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Pose ``k`` at ``now``: ``(T, twist, twist rate)`` with ``T`` 4×4 and the twist
-        ``(v [m/s] in the port frame, ω [rad/s] in the hand's body frame)``, shape (6,)."""
-        p, v, a = self._positions[k].state(now)
-        R, omega, alpha = self._rotations[k].state(now)
-        T = np.eye(4)
-        T[:3, :3] = R
-        T[:3, 3] = p
-        return T, np.concatenate([v, omega]), np.concatenate([a, alpha])
-
     def sample(self, now: float) -> tuple[FloatArray, FloatArray]:
         """The references at ``now``: poses ``(k, 4, 4)`` and axes ``(n,)`` (new arrays)."""
         poses = np.zeros((self.n_poses, 4, 4))
@@ -251,14 +234,3 @@ class TrajectoryGenerator:
         for _, moving, channel in self._group_channels:
             axes[moving] = channel.value(now)
         return poses, axes
-
-    def axes_rates(self, now: float) -> tuple[FloatArray, FloatArray]:
-        """Velocities and accelerations of the axes at ``now``, shape ``(n,)`` each (zero for
-        held and dummy axes)."""
-        velocity = np.zeros_like(self._axes)
-        acceleration = np.zeros_like(self._axes)
-        for _, moving, channel in self._group_channels:
-            _, v, a = channel.state(now)
-            velocity[moving] = v
-            acceleration[moving] = a
-        return velocity, acceleration
