@@ -1,5 +1,6 @@
-"""The compiled fast path of port validation: every good cycle takes it (about 1 µs); a value
-it does not accept goes through the detailed checks of :mod:`.validation`, which say why."""
+"""The compiled fast path of port validation: every good cycle takes it (its cost is in
+docs/benchmarks.md); a value it does not accept goes through the detailed checks of
+:mod:`.validation`, which say why."""
 
 from __future__ import annotations
 
