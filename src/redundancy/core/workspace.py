@@ -2,8 +2,9 @@
 
 A numba call checks the type of every array argument, a cost per argument (docs/benchmarks.md);
 the compiled cycle uses about ninety arrays. The :class:`Workspace` packs them into two arrays
-plus a layout table, and the objects that own them (the core, its kinematics) keep *views* into the packs, so a service
-call that changes an array is seen by the next cycle, and the cycle's results are seen by Python.
+plus a layout table, and the objects that own them (the core, its kinematics) keep *views* into
+the packs, so a service call that changes an array is seen by the next cycle, and the cycle's
+results are seen by Python.
 Boolean arrays are stored as int64 (0/1).
 
 The order of :data:`FIELDS` is the kernel's: :mod:`redundancy.core.compiled` reads field ``k`` as
