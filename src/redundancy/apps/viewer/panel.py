@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -43,11 +44,14 @@ from redundancy.model.description import SlotKind
 from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
 
 from .geometry import matrix_to_wxyz, rpy_matrix, wxyz_to_matrix
+from .reach import Reach, check_reach
 from .session import CoreState, Snapshot, ViewerSession
 
 __all__ = ["MODE_OPTIONS", "OperatorPanel", "axis_label"]
 
 FloatArray = npt.NDArray[np.float64]
+REACH_EVERY_S = 0.25
+"""Shortest time between two reach checks of a dragged target [s] (and one when it is let go)."""
 
 
 def axis_label(name: str) -> str:
@@ -247,6 +251,11 @@ class OperatorPanel:
                 hint="teleoperate from the current control points (gizmos moved there)",
             )  # fmt: skip
             self.snap_targets.on_click(lambda _: self._targets_to_current())
+            self.reach = gui.add_text(
+                "Target reach", "–", disabled=True,
+                hint="whether the dragged hand target can be reached (rd.solve_ik from the "
+                "current configuration with the selected redundant axes)",
+            )  # fmt: skip
             self.override = gui.add_checkbox(
                 "Override redundant axes", False, disabled=not enabled,
                 hint="the sliders feed redun_ref_in (modes 1, 2); the scenario is held",
@@ -265,8 +274,15 @@ class OperatorPanel:
                 slider.on_update(self._slider_moved)
                 self.sliders.append(slider)
         self.gizmos: dict[str, viser.TransformControlsHandle] = {}
+        self.reach_labels: dict[str, viser.LabelHandle] = {}
+        self.last_reach: Reach | None = None
+        self._reach_at = -math.inf
         self._snap: Snapshot | None = None
         for a, arm in enumerate(self.arms):
+            self.reach_labels[arm] = scene.add_label(
+                f"/O/target/{arm}/reach", "out of reach", position=(0.0, 0.0, -0.04),
+                visible=False,
+            )  # fmt: skip
             gizmo = scene.add_transform_controls(
                 f"/O/teleop/{arm}", scale=GIZMO_SCALE, depth_test=False, line_width=3.0,
                 visible=enabled,
@@ -324,8 +340,30 @@ class OperatorPanel:
             pose[:3, :3] = wxyz_to_matrix(gizmo.wxyz)
             pose[:3, 3] = gizmo.position
             self.session.set_hand_target(arm, pose)
+            now = time.monotonic()
+            if event.phase == "end" or now - self._reach_at >= REACH_EVERY_S:
+                self._reach_at = now
+                self.check_target(arm, pose)
 
         return moved
+
+    def check_target(self, arm: int, pose_in_O: FloatArray) -> Reach | None:
+        """Whether hand ``arm`` can reach ``pose_in_O`` (4 × 4, m, in O) from the current
+        configuration: shown in "Target reach" and, when it cannot, as "out of reach" at the
+        target (None: no configuration to start from yet)."""
+        snap = self.session.snapshot()
+        if snap.q_cur is None:
+            return None
+        selection = snap.core.redundancy if snap.core is not None else None
+        reach = check_reach(
+            self.session.robot, self.layout_xyzr, arm, pose_in_O, snap.q_cur, snap.frame_O,
+            selection,
+        )  # fmt: skip
+        self.last_reach = reach
+        name = self.arms[arm]
+        _assign(self.reach, reach.text(name))
+        self.reach_labels[name].visible = not reach.reachable
+        return reach
 
     def _slider_moved(self, event: viser.GuiEvent[Any]) -> None:
         if event.client is None:
