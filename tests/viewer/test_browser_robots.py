@@ -6,7 +6,6 @@ axes are TIAGo++'s, the robot's meshes cover the page, the closest pair is shown
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -68,19 +67,25 @@ def test_tiago_dual_is_drawn_with_its_meshes_and_its_axes(viewer: Viewer, page: 
     ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(ARTIFACT))
     scene.root.visible = False
-    time.sleep(0.8)
-    without_robot = image(page.screenshot())
+    # until the page has drawn the change (no fixed delay: CI's machine is busy)
+    wait_until(
+        lambda: _changed(page, with_robot) > 5_000,
+        what="the robot's meshes to cover more than 5,000 pixels",
+    )
     scene.root.visible = True
-    changed = np.any(np.abs(with_robot - without_robot) > 30.0, axis=-1)
-    changed[:, int(WIDTH * 0.68) :] = False  # ignore the panel
-    assert changed.sum() > 5_000, "the robot's meshes cover too few pixels of the page"
     # the closest pair is drawn; ticking "Collision shapes" shows the robot file's shapes
     assert scene.closest is not None and scene.closest_segment.visible
     assert readout(page, "Closest pair").endswith("mm")
     page.get_by_label("Collision shapes", exact=True).check()
     wait_until(lambda: scene.collision_root.visible, what="the shapes to be shown")
-    time.sleep(0.8)
-    with_shapes = image(page.screenshot())
-    changed = np.any(np.abs(with_shapes - with_robot) > 30.0, axis=-1)
+    wait_until(
+        lambda: _changed(page, with_robot) > 2_000,
+        what="the collision shapes to cover more than 2,000 pixels",
+    )
+
+
+def _changed(page: Any, before: Any) -> int:
+    """Pixels of the 3-D view (the panel left out) that differ from ``before``."""
+    changed = np.any(np.abs(image(page.screenshot()) - before) > 30.0, axis=-1)
     changed[:, int(WIDTH * 0.68) :] = False
-    assert changed.sum() > 2_000, "the collision shapes cover too few pixels"
+    return int(changed.sum())

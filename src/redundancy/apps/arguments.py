@@ -7,49 +7,41 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
+from typing import TypeVar
 
 __all__ = ["dds_domain", "fraction", "positive_float", "tcp_port"]
+
+N = TypeVar("N", int, float)
+
+
+def _checked(text: str, kind: Callable[[str], N], ok: Callable[[N], bool], why: str) -> N:
+    """``kind(text)`` if it parses and ``ok`` holds, else a usage error saying ``why``."""
+    try:
+        value = kind(text)
+    except ValueError:
+        noun = "a number" if kind is float else "an integer"
+        raise argparse.ArgumentTypeError(f"not {noun}: {text!r}") from None
+    if not ok(value):
+        raise argparse.ArgumentTypeError(f"{why}, got {text!r}")
+    return value
 
 
 def positive_float(text: str) -> float:
     """A finite number > 0 (a period, a duration [s])."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
+    return _checked(text, float, lambda v: math.isfinite(v) and v > 0, "must be a positive number")
 
 
 def fraction(text: str) -> float:
     """A number in [0, 1)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text!r}")
-    return value
+    return _checked(text, float, lambda v: 0.0 <= v < 1.0, "must be in [0, 1)")
 
 
 def dds_domain(text: str) -> int:
     """A DDS domain id, 0..232 (ROS 2's ``ROS_DOMAIN_ID``)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 0 <= value <= 232:
-        raise argparse.ArgumentTypeError(f"a DDS domain id is 0..232, got {value}")
-    return value
+    return _checked(text, int, lambda v: 0 <= v <= 232, "a DDS domain id is 0..232")
 
 
 def tcp_port(text: str) -> int:
     """A TCP port number, 0..65535 (0: any free port)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"a port is 0..65535, got {value}")
-    return value
+    return _checked(text, int, lambda v: 0 <= v <= 65535, "a port is 0..65535")

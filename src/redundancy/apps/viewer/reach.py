@@ -2,11 +2,13 @@
 :func:`redundancy.solve_ik` call for the dragged hand from the robot's current configuration, with
 the core's redundant-axis selection, in the frame O (``docs/viewer.md``).
 
-The call is bounded (a few restarts, :data:`TIMEOUT_S`), so an unreachable target costs at most
-that much of the operator thread, never the control loop's."""
+The call is bounded by its restarts (:data:`MAX_RESTARTS`), not by a clock, so the answer is the
+same on a busy machine; an unreachable target costs a few milliseconds of the operator thread,
+never the control loop's."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,12 +20,10 @@ from redundancy.kinematics.frames import OriginalFrame
 from redundancy.model import RobotDescription
 from redundancy.model.ports import PortLayout, poses_to_port
 
-__all__ = ["MAX_RESTARTS", "TIMEOUT_S", "Reach", "check_reach"]
+__all__ = ["MAX_RESTARTS", "Reach", "check_reach"]
 
 FloatArray = npt.NDArray[np.float64]
 
-TIMEOUT_S = 0.05
-"""Longest a check may take [s]."""
 MAX_RESTARTS = 4
 """Random restarts of a check."""
 POSITION_TOLERANCE_MM = 0.1
@@ -70,7 +70,7 @@ def check_reach(
         q_start=q_cur,
         mask=selection,
         frame=OriginalFrame(*frame_O),
-        timeout_s=TIMEOUT_S,
+        timeout_s=math.inf,  # bounded by the restarts: deterministic
         max_restarts=MAX_RESTARTS,
         position_tolerance=POSITION_TOLERANCE_MM * 1e-3,
         rotation_tolerance=np.radians(ANGLE_TOLERANCE_DEG),
