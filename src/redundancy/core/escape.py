@@ -36,6 +36,8 @@ __all__ = ["EscapeMonitor", "attraction_step", "attraction_step_reference", "tra
 
 STALLED = 1  # track(): a stall (no progress at a singularity) was detected at this cycle
 SLOW = 2  # track(): the error drops too slowly to reach the tolerance within the horizon
+CLEARANCE_MARGIN = 0.01
+"""m: q* keeps its collision shapes this much farther apart than the core's safe distance."""
 
 
 @njit(cache=True)
@@ -344,6 +346,11 @@ class EscapeMonitor:
                     fixed[name] = False
             if fixed != selections[0]:
                 selections.insert(0, fixed)
+        # with the collision constraint on, q* keeps a margin above its safe distance (the
+        # attraction would otherwise drive into the constraint and stall there)
+        clearance = (
+            cfg.collision_safe_distance + CLEARANCE_MARGIN if cfg.collision_avoidance else None
+        )
         self.escapes += 1
         for selection in selections:
             result = ik_solver(core.robot).solve(
@@ -358,6 +365,7 @@ class EscapeMonitor:
                 max_restarts=cfg.escape_restarts,
                 timeout_s=math.inf,
                 bounds=(plan.lower, plan.upper),
+                clearance=clearance,
             )
             if result.success:
                 break

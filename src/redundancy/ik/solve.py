@@ -27,6 +27,7 @@ import numpy as np
 from ..core.service_forms import selection_from
 from ..core.types import RedundantAxesMask, RightLeft
 from ..kinematics import Kinematics, OriginalFrame
+from ..kinematics.collision import CollisionKinematics
 from ..model import DEFAULT_ROBOT, RobotDescription, load_robot
 from ..model.ports import PortLayout, port_catalog, poses_from_port, validate
 from .kernel import descend
@@ -37,6 +38,7 @@ POSITION_TOLERANCE = 1e-6  # m
 ROTATION_TOLERANCE = 1e-5  # rad
 VEHICLE_SPREAD = (0.5, 0.5, math.pi / 2)  # m, m, rad: restarts draw the vehicle this near q_start
 UNBOUNDED_SPREAD = math.pi  # rad: restarts draw an unbounded revolute joint within ±π of 0
+COLLISION_INFLUENCE = 0.10  # m: the distance kernel's exact range (``clearance`` is below it)
 
 
 @dataclass(frozen=True)
@@ -50,7 +52,9 @@ class IKResult:
     * ``position_error_mm``, ``angle_error_deg``: the worst controlled hand's errors at ``q``;
     * ``elbow_error_deg``: the worst held elbow's error (0 when none is held);
     * ``iterations`` (all descents together), ``restarts`` (descents after the first),
-      ``time_s`` (wall time of the call).
+      ``time_s`` (wall time of the call);
+    * ``min_distance_mm``: with ``clearance``, the smallest distance of the robot's collision
+      pairs at ``q`` [mm] (inf when not checked or without pairs).
     """
 
     success: bool
@@ -61,6 +65,7 @@ class IKResult:
     iterations: int
     restarts: int
     time_s: float
+    min_distance_mm: float = math.inf
 
     def __bool__(self) -> bool:
         return self.success
@@ -99,6 +104,7 @@ class IKSolver:
         self._elbow_goal = np.zeros(len(self._arms))
         self._targets = np.zeros((len(self._arms), 4, 4))
         self._worst = np.zeros(3)
+        self._collision: CollisionKinematics | None = None  # built at the first clearance check
 
     # ------------------------------------------------------------------ arguments
     def _arms_of(self, type_: Any) -> list[int]:
@@ -150,6 +156,7 @@ class IKSolver:
         max_iterations: int = 150,
         timeout_s: float = 1.0,
         bounds: tuple[np.ndarray, np.ndarray] | None = None,
+        clearance: float | None = None,
     ) -> IKResult:
         """See :func:`solve_ik`."""
         t0 = time.perf_counter()
@@ -159,6 +166,11 @@ class IKSolver:
         targets = self._parse_targets(xyzR)
         if not (position_tolerance > 0 and rotation_tolerance > 0):
             raise ValueError("tolerances must be positive")
+        if clearance is not None and not 0.0 <= clearance <= COLLISION_INFLUENCE:
+            raise ValueError(
+                f"clearance must be within [0, {COLLISION_INFLUENCE}] m, got {clearance!r}"
+            )
+        collision = self._collision_check() if clearance is not None else None
         frame = frame if frame is not None else OriginalFrame()
         robot = self.robot
         # the virtual configuration (SI) with the vehicle in O
@@ -207,7 +219,7 @@ class IKSolver:
                         math.radians(float(given)) if given is not None else float(kin.swivel[a])
                     )
         rng = np.random.default_rng(seed)
-        best: tuple[float, np.ndarray, np.ndarray] | None = None
+        best: tuple[float, np.ndarray, np.ndarray, float] | None = None
         iterations = 0
         attempt = 0
         success = False
@@ -237,15 +249,22 @@ class IKSolver:
             iterations += its
             w = self._worst
             score = w[0] / position_tolerance + max(w[1], w[2]) / rotation_tolerance
+            distance = math.inf
+            if collision is not None:  # at the last iterate (the buffers' configuration)
+                collision.update(self._B[0], self._B[1])
+                distance = collision.min_distance
+                if ok and clearance is not None and distance < clearance:
+                    ok = False  # in (or too near) self-collision: another start
+                    score += 1.0  # a collision-free near miss ranks above it
             if best is None or score < best[0]:
-                best = (score, x_virtual.copy(), w.copy())
+                best = (score, x_virtual.copy(), w.copy(), distance)
             if ok:
                 success = True
                 break
             if time.perf_counter() - t0 > timeout_s:
                 break
         assert best is not None
-        _, x_best, worst = best
+        _, x_best, worst, distance = best
         x_best = self._wrap(x_best, start_virtual)
         if vs:
             x_best[vs[0]], x_best[vs[1]], x_best[vs[2]] = frame.to_odometry(
@@ -264,7 +283,18 @@ class IKSolver:
             iterations=iterations,
             restarts=attempt,
             time_s=time.perf_counter() - t0,
+            min_distance_mm=distance * 1e3,
         )
+
+    def _collision_check(self) -> CollisionKinematics | None:
+        """The collision distances of the robot (None without collision pairs)."""
+        if not self.robot.collision.pairs:
+            return None
+        if self._collision is None:
+            self._collision = CollisionKinematics(
+                self.robot, self.kinematics.pin, COLLISION_INFLUENCE
+            )
+        return self._collision
 
     def _random_start(
         self,
@@ -349,6 +379,9 @@ def solve_ik(
     (1e-5), ``max_restarts`` (200), ``max_iterations`` per descent (150), ``timeout_s`` (1 s;
     ``math.inf``: only ``max_restarts`` bounds the call, so that its result does not depend on
     the machine's speed), ``bounds`` ((lower, upper) over the active coordinates, SI, the
-    vehicle in O: narrower ranges than the model's, e.g. a core's ``plan.lower``/``plan.upper``).
+    vehicle in O: narrower ranges than the model's, e.g. a core's ``plan.lower``/``plan.upper``),
+    ``clearance`` [m] (None: not checked): a solution whose robot-file collision shapes come
+    closer than this (self-collision) is rejected and the search restarts — ``success`` then
+    also means collision-free by ``clearance`` (``min_distance_mm`` reports the distance).
     Returns an :class:`IKResult`; bad arguments raise ``ValueError`` naming them."""
     return ik_solver(robot).solve(xyzR, type, q_start, mask, seed, **options)
