@@ -21,6 +21,7 @@ KERNEL_FILES = (
     "kinematics/kernels.py",
     "kinematics/distance.py",
     "core/compiled.py",
+    "core/escape.py",
     "core/lead.py",
     "solver/compiled.py",
     "solver/differential.py",

@@ -32,10 +32,15 @@ from .types import Mode, RightLeft
 if TYPE_CHECKING:
     from .core import RedundancySolutionCore
 
-__all__ = ["EscapeMonitor", "attraction_step", "attraction_step_reference", "track"]
+__all__ = [
+    "EscapeMonitor", "attraction_step", "attraction_step_reference", "drive_goal", "track",
+]  # fmt: skip
 
 STALLED = 1  # track(): a stall (no progress at a singularity) was detected at this cycle
 SLOW = 2  # track(): the error drops too slowly to reach the tolerance within the horizon
+ESCAPE_SPEED = 0.1
+"""An escape gives up when, over a window, its distance to q* (in cycles at the velocity
+limits) dropped by less than this share of the window's cycles and by less than half."""
 CLEARANCE_MARGIN = 0.01
 """m: q* keeps its collision shapes this much farther apart than the core's safe distance."""
 
@@ -55,6 +60,75 @@ def _hand_error(xyzr_a: np.ndarray, xyzr_b: np.ndarray, a: int) -> tuple[float, 
         tr += xyzr_a[b + 3 + i] * xyzr_b[b + 3 + i]
     c = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
     return ep, math.acos(c)
+
+
+DRIVE_TURN = 0.01
+"""m: a differential base farther than 2× this from q*'s position faces its direction of travel
+(forward or backward, whichever is nearer), nearer than this q*'s heading, blended between."""
+
+
+DRIVE_ALIGN = math.cos(math.radians(20.0))
+"""The base drives only while within 20° of the heading it turns to (:func:`drive_goal`)."""
+
+
+def _wrap(angle: float) -> float:
+    return angle - 2.0 * math.pi * math.floor(angle / (2.0 * math.pi) + 0.5)
+
+
+def _drive_plain(
+    x: float, y: float, theta: float, gx: float, gy: float, gtheta: float, turn: float
+) -> tuple[float, float]:
+    """Turn, drive, turn (a differential base, which cannot step sideways): from (x, y, θ) to
+    the goal (gx, gy, gθ) [m, rad, in O], the forward distance to drive now (the displacement
+    projected on the heading) [m] and the heading to turn to [rad, within π of θ]: the direction
+    of travel (or its opposite, to drive backward, when the goal is behind) while the goal's
+    position is more than 2 ``turn`` [m] away, gθ within ``turn``, a smooth blend between;
+    the forward distance is scaled by ((cos φ − c)/(1 − c))² (0 when negative), φ the heading
+    still to turn, c = :data:`DRIVE_ALIGN`: no driving across the direction of travel, which
+    would turn it away. Plain arithmetic: the compiled copy (:func:`_drive`) computes the same."""
+    dx, dy = gx - x, gy - y
+    forward = math.cos(theta) * dx + math.sin(theta) * dy
+    heading = gtheta
+    dist = math.sqrt(dx * dx + dy * dy)
+    if dist > turn:
+        travel = math.atan2(dy, dx)
+        if forward < 0.0:
+            travel += math.pi  # backward
+        t = min(1.0, (dist - turn) / turn)
+        heading = gtheta + t * t * (3.0 - 2.0 * t) * _wrap(travel - gtheta)
+    turn_now = _wrap(heading - theta)
+    align = max(0.0, (math.cos(turn_now) - DRIVE_ALIGN) / (1.0 - DRIVE_ALIGN))
+    return forward * align * align, theta + turn_now  # drive once the heading is aligned
+
+
+def drive_goal(
+    x: float, y: float, theta: float, gx: float, gy: float, gtheta: float
+) -> tuple[float, float]:
+    """:func:`_drive_plain` with :data:`DRIVE_TURN`: (forward distance [m], heading [rad])."""
+    return _drive_plain(x, y, theta, gx, gy, gtheta, DRIVE_TURN)
+
+
+_wrap_compiled = njit(cache=True)(_wrap)
+
+
+@njit(cache=True)
+def _drive(
+    x: float, y: float, theta: float, gx: float, gy: float, gtheta: float, turn: float
+) -> tuple[float, float]:
+    """:func:`_drive_plain`, compiled."""
+    dx, dy = gx - x, gy - y
+    forward = math.cos(theta) * dx + math.sin(theta) * dy
+    heading = gtheta
+    dist = math.sqrt(dx * dx + dy * dy)
+    if dist > turn:
+        travel = math.atan2(dy, dx)
+        if forward < 0.0:
+            travel += math.pi
+        t = min(1.0, (dist - turn) / turn)
+        heading = gtheta + t * t * (3.0 - 2.0 * t) * _wrap_compiled(travel - gtheta)
+    turn_now = _wrap_compiled(heading - theta)
+    align = max(0.0, (math.cos(turn_now) - DRIVE_ALIGN) / (1.0 - DRIVE_ALIGN))
+    return forward * align * align, theta + turn_now
 
 
 @njit(cache=True)
@@ -142,9 +216,14 @@ def attraction_step_reference(
             p[i] = gain * (float(goal[i]) - float(x[i]))
     if drive is not None and free[drive[0]]:
         cx, cy, ct = drive
-        c, s = math.cos(float(x[ct])), math.sin(float(x[ct]))
-        p[cx] = gain * (c * (float(goal[cx]) - float(x[cx])) + s * (float(goal[cy]) - float(x[cy])))
+        forward, heading = _drive_plain(
+            float(x[cx]), float(x[cy]), float(x[ct]),
+            float(goal[cx]), float(goal[cy]), float(goal[ct]), DRIVE_TURN,
+        )  # fmt: skip
+        p[cx] = gain * forward
         p[cy] = 0.0
+        if free[ct] and max_step[ct] > 0.0:
+            p[ct] = gain * (heading - float(x[ct]))
     for i in range(x.shape[0]):
         if max_step[i] > 0.0:
             ratio = max(ratio, abs(float(p[i])) / float(max_step[i]))
@@ -174,9 +253,11 @@ def attraction_step(
         if free[i] and max_step[i] > 0.0:
             d[i] = gain * (goal[i] - x[i])
     if differential and free[cx]:
-        c, s = math.cos(x[ct]), math.sin(x[ct])
-        d[cx] = gain * (c * (goal[cx] - x[cx]) + s * (goal[cy] - x[cy]))
+        forward, heading = _drive(x[cx], x[cy], x[ct], goal[cx], goal[cy], goal[ct], DRIVE_TURN)
+        d[cx] = gain * forward
         d[cy] = 0.0
+        if free[ct] and max_step[ct] > 0.0:
+            d[ct] = gain * (heading - x[ct])
     for i in range(x.shape[0]):
         if max_step[i] > 0.0:
             ratio = max(ratio, abs(d[i]) / max_step[i])
@@ -212,6 +293,7 @@ class EscapeMonitor:
         self._progress = np.zeros(self.window)  # the distance to q* over the last window
         self._cycles = 0
         self.last_goal: np.ndarray | None = None  # q* of the latest escape (port units)
+        self._handover = np.zeros((n_arms, 2))  # per moving hand [mm, rad]: hand over within
 
     # ------------------------------------------------------------------ transitions
     def cancel(self) -> None:
@@ -265,7 +347,7 @@ class EscapeMonitor:
         if found:
             # a slow approach is left only for a goal reached sooner than projected
             limit = float(self.par[5]) if found == SLOW else math.inf
-            self._start(x, np.asarray(out.q_ref_out, dtype=float), limit)
+            self._start(x, np.asarray(out.q_ref_out, dtype=float), limit, out.xyzR_out)
             if not self.escaping and self.escapes < self.core.config.escape_attempts:
                 self.state[:2] = 0  # try again after another window (another seed)
                 self.state[2] = 0
@@ -275,7 +357,7 @@ class EscapeMonitor:
         over = True
         for a in np.flatnonzero(self.moving):
             ep, eo = _hand_error(x, out.xyzR_out, int(a))
-            if ep * 1e-3 > cfg.escape_handover_m or eo > cfg.escape_handover_rad:
+            if ep > self._handover[a, 0] or eo > self._handover[a, 1]:
                 over = False
         if over or out.status_out[0] == 1.0:
             self._stop()  # the pose tasks again; a new stall may escape again
@@ -289,8 +371,11 @@ class EscapeMonitor:
             self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
             return
         k = self._cycles % self.window
-        if self._cycles >= self.window and dist > (1.0 - cfg.escape_progress) * self._progress[k]:
-            self._stop()  # no nearer to q* (blocked, e.g. at an elbow limit): give up
+        old = self._progress[k]
+        if self._cycles >= self.window and old - dist < min(
+            ESCAPE_SPEED * self.window, 0.5 * old
+        ):  # q* no nearer at a tenth of the velocity limits (nor halved): blocked, give up
+            self._stop()
             self.state[:2] = 0
             self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
             return
@@ -306,17 +391,26 @@ class EscapeMonitor:
         free = core._plan.free.astype(bool)
         step = core._velocity * core.period
         d = np.abs(goal - xa)
-        if core._differential:
+        if core._differential:  # the turn-drive-turn path (drive_goal)
             cx, cy, ct = core._vehicle
+            gx, gy, gt = (float(goal[i]) for i in (cx, cy, ct))
+            _, heading = drive_goal(float(xa[cx]), float(xa[cy]), float(xa[ct]), gx, gy, gt)
+            ex, ey = gx - float(xa[cx]), gy - float(xa[cy])
+            dist = math.hypot(ex, ey)
             c, s = math.cos(float(xa[ct])), math.sin(float(xa[ct]))
-            d[cx] = abs(c * (goal[cx] - xa[cx]) + s * (goal[cy] - xa[cy]))
+            d[cx] = dist if dist > DRIVE_TURN else abs(c * ex + s * ey)  # near: not sideways
             d[cy] = 0.0
+            d[ct] = abs(heading - float(xa[ct])) + abs(_wrap(gt - heading))
+            if free[cx] and step[cx] > 0.0 and step[ct] > 0.0:  # one after the other
+                base = float(d[cx] / step[cx] + d[ct] / step[ct])
+                d[cx] = d[ct] = 0.0
+                return max(base, float(np.max(d[free] / step[free], initial=0.0)))
         return float(np.max(d[free] / step[free], initial=0.0))
 
-    def _start(self, x: np.ndarray, q: np.ndarray, limit: float) -> None:
+    def _start(self, x: np.ndarray, q: np.ndarray, limit: float, hands: np.ndarray) -> None:
         """Solve for q* from the command ``q`` (port units) and the targets ``x``; escape when
         it reaches them within the cycle's bounds and, at the velocity limits, in fewer than
-        ``limit`` cycles."""
+        ``limit`` cycles. ``hands``: the cycle's ``xyzR_out`` (the hands at the stall)."""
         from ..ik.solve import ik_solver
 
         core = self.core
@@ -378,5 +472,14 @@ class EscapeMonitor:
         core._escape_goal[:] = goal
         core._escape_arm[:] = self.moving
         self.target[:] = x
+        # hand over within the hand-over distance, and nearer than half the error at the stall
+        # (a stall already within it — e.g. a few mm off, held by the collision constraint —
+        # would otherwise be handed back at once)
+        for a in np.flatnonzero(self.moving):
+            ep, eo = _hand_error(x, hands, int(a))
+            self._handover[a] = (
+                min(cfg.escape_handover_m * 1e3, 0.5 * ep),
+                min(cfg.escape_handover_rad, 0.5 * eo),
+            )
         self.escaping = True
         self._cycles = 0

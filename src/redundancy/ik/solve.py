@@ -256,7 +256,7 @@ class IKSolver:
                 if ok and clearance is not None and distance < clearance:
                     ok = False  # in (or too near) self-collision: another start
                     score += 1.0  # a collision-free near miss ranks above it
-            if best is None or score < best[0]:
+            if ok or best is None or score < best[0]:  # a success is the result
                 best = (score, x_virtual.copy(), w.copy(), distance)
             if ok:
                 success = True
