@@ -91,7 +91,7 @@ class CoreConfig:
     escape_handover_m: float = 0.01
     escape_handover_rad: float = math.radians(5.0)
     escape_restarts: int = 50
-    escape_attempts: int = 3
+    escape_attempts: int = 5
     collision_avoidance: bool = True
     collision_safe_distance: float = 0.02
     collision_influence_distance: float = 0.10

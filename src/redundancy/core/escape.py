@@ -460,6 +460,7 @@ class EscapeMonitor:
                 timeout_s=math.inf,
                 bounds=(plan.lower, plan.upper),
                 clearance=clearance,
+                from_start=self.escapes == 1,  # a retry: another q* than the nearest one
             )
             if result.success:
                 break

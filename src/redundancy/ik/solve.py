@@ -157,6 +157,7 @@ class IKSolver:
         timeout_s: float = 1.0,
         bounds: tuple[np.ndarray, np.ndarray] | None = None,
         clearance: float | None = None,
+        from_start: bool = True,
     ) -> IKResult:
         """See :func:`solve_ik`."""
         t0 = time.perf_counter()
@@ -225,7 +226,7 @@ class IKSolver:
         success = False
         start_virtual = x_virtual.copy()
         for attempt in range(max_restarts + 1):
-            if attempt > 0:
+            if attempt > 0 or not from_start:
                 x_virtual = start_virtual.copy()
                 x_virtual[self._active] = self._random_start(rng, x_active, free, lower, upper)
             ok, its = descend(
@@ -382,6 +383,8 @@ def solve_ik(
     vehicle in O: narrower ranges than the model's, e.g. a core's ``plan.lower``/``plan.upper``),
     ``clearance`` [m] (None: not checked): a solution whose robot-file collision shapes come
     closer than this (self-collision) is rejected and the search restarts — ``success`` then
-    also means collision-free by ``clearance`` (``min_distance_mm`` reports the distance).
+    also means collision-free by ``clearance`` (``min_distance_mm`` reports the distance),
+    ``from_start`` (True; False: the first descent, too, starts from a random configuration —
+    another solution than the one nearest ``q_start``).
     Returns an :class:`IKResult`; bad arguments raise ``ValueError`` naming them."""
     return ik_solver(robot).solve(xyzR, type, q_start, mask, seed, **options)
