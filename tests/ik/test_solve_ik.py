@@ -167,3 +167,44 @@ def test_redundancy_reach_prints_the_table(capsys: pytest.CaptureFixture[str]) -
     assert "closed loop DUAL" in out and "solve_ik RIGHT" in out and "solve_ik DUAL" in out
     assert "5/5" in out and "cycles of" in out
     assert main(["reach", "--n", "-1"]) == 2
+
+
+@pytest.mark.parametrize("name", ["smartpal5", "tiago_dual"])
+def test_clearance_rejects_solutions_in_self_collision(name: str) -> None:
+    from redundancy.kinematics.collision import CollisionKinematics
+
+    robot = rd.load_robot(name)
+    solver = ik_solver(robot)
+    kin = Kinematics(robot)
+    collision = CollisionKinematics(robot, kin.pin, 0.1)
+    _, poses = random_targets(robot, 30, seed=4)
+
+    def distance(q: np.ndarray) -> float:
+        kin.update(q * robot.to_si)
+        collision.update_pinocchio(kin.data)
+        return collision.min_distance
+
+    rejected = 0
+    for k in range(30):
+        free = solver.solve(poses[k], DUAL, seed=k, timeout_s=math.inf, clearance=0.03)
+        assert free.success, k  # the targets themselves are 30 mm clear: solutions exist
+        d = distance(free.q)
+        assert d >= 0.03 and free.min_distance_mm == pytest.approx(d * 1e3)
+        plain = solver.solve(poses[k], DUAL, seed=k, timeout_s=math.inf)
+        assert math.isinf(plain.min_distance_mm)  # not checked
+        rejected += int(plain.success and distance(plain.q) < 0.03)
+    assert rejected > 0  # without the clearance some solutions are in (or near) collision
+    with pytest.raises(ValueError, match="clearance"):
+        solver.solve(poses[0], DUAL, clearance=0.5)
+
+
+def test_from_start_false_finds_another_solution_deterministically() -> None:
+    robot = rd.load_robot("smartpal5")
+    solver = ik_solver(robot)
+    _, poses = random_targets(robot, 1, seed=5)
+    near = solver.solve(poses[0], DUAL, seed=1)
+    far = solver.solve(poses[0], DUAL, seed=1, from_start=False)
+    again = solver.solve(poses[0], DUAL, seed=1, from_start=False)
+    assert near.success and far.success
+    assert not np.allclose(near.q, far.q, atol=1e-3)
+    np.testing.assert_array_equal(far.q, again.q)
