@@ -10,20 +10,19 @@ import redundancy as rd
 from redundancy.ik.reach import closed_loop_reach
 from redundancy.solver.limit_avoidance import preferred_step, preferred_step_reference
 
-# measured at commit time (seed 0, 30 s each, the escape of algorithms §7.7 on: 20/20 on every
-# robot; docs/benchmarks.md): the floor the suite holds (one miss of 20 allowed). The targets
-# are TRAC-IK's (joint limits only, not collision-checked), so the self-collision avoidance of
-# §14 is off here: with it, targets inside its safe distance are out of reach (issue 11b).
-FLOOR = {"smartpal5": 0.95, "tiago_dual": 0.95, "pr2": 0.95, "tiago_pro": 0.95}
+# The default configuration (self-collision avoidance and the escape of algorithms §7.7 on), 30
+# random reachable targets (collision-free, seed 0), 30 s each. Measured at commit time: see
+# MEASURED; the floor allows one more miss than measured (docs/benchmarks.md: ≥ 99 % of 1000).
+N_TARGETS = 30
+MEASURED = {"smartpal5": 29, "tiago_dual": 30, "pr2": 30, "tiago_pro": 30}
+FLOOR = {name: (reached - 1) / N_TARGETS for name, reached in MEASURED.items()}
 
-
-NO_COLLISION = rd.CoreConfig(collision_avoidance=False)  # TRAC-IK's targets: see FLOOR
+NO_COLLISION = rd.CoreConfig(collision_avoidance=False)
 
 
 @pytest.mark.parametrize("name", rd.shipped_robots())
-def test_seeded_random_targets_closed_loop(name: str) -> None:
-    config = rd.CoreConfig(collision_avoidance=False)
-    result = closed_loop_reach(rd.load_robot(name), 20, seed=0, duration_s=30.0, config=config)
+def test_seeded_random_targets_closed_loop_default_config(name: str) -> None:
+    result = closed_loop_reach(rd.load_robot(name), N_TARGETS, seed=0, duration_s=30.0)
     assert result.rate >= FLOOR[name], (result.rate, result.final_mm[~result.reached])
     assert np.all(result.final_mm[result.reached] <= 0.1)
 
@@ -146,3 +145,46 @@ def test_a_new_target_cancels_the_escape() -> None:
     assert core.escaping
     out = core.execute(q, poses[3])
     assert out.escaping is False and not core.escaping  # cancelled before the cycle
+
+
+def test_a_differential_base_escapes_by_turning_and_driving_in_lockstep() -> None:
+    """TIAGo++ (no sideways steps), the default configuration (self-collision avoidance on):
+    a target whose escape needs the base to move across its heading (it stalled before the
+    turn-drive-turn attraction); reference (limits and velocities checked every cycle) and
+    compiled agree, the q* taken is clear of self-collision, and the target is reached."""
+    from redundancy.ik import random_targets
+    from redundancy.kinematics import Kinematics
+    from redundancy.kinematics.collision import CollisionKinematics
+
+    from ..core.loop import ClosedLoop
+
+    robot = rd.load_robot("tiago_dual")
+    _, poses = random_targets(robot, 21, seed=0)
+    target = poses[20]
+    ref = rd.RedundancySolutionCore(robot=robot, implementation="reference")
+    fast = rd.RedundancySolutionCore(robot=robot)
+    for core in (ref, fast):
+        core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
+    loop = ClosedLoop(ref, robot.home_port())
+    heading_moves, flagged = 0.0, 0
+    theta = robot.index("base_theta")
+    for _ in range(2000):
+        b = fast.execute(loop.q.copy(), target)
+        before = loop.q[theta]
+        a = loop.step(target)
+        np.testing.assert_allclose(b.q_ref_out, a.q_ref_out, atol=1e-7, rtol=0)
+        assert a.escaping == b.escaping
+        if a.escaping:
+            flagged += 1
+            heading_moves += abs(float(a.q_ref_out[theta]) - before)
+        if a.status_out[0] == 1.0:
+            break
+    assert a.status_out[0] == 1.0 and flagged > 0
+    assert heading_moves > 30.0  # degrees: the base turned toward its direction of travel
+    goal = ref.escape_goal
+    assert goal is not None
+    kin = Kinematics(robot)
+    collision = CollisionKinematics(robot, kin.pin, 0.1)
+    kin.update(goal * robot.to_si)
+    collision.update_pinocchio(kin.data)
+    assert collision.min_distance >= ref.config.collision_safe_distance + 0.01 - 1e-9

@@ -476,9 +476,9 @@ class EscapeMonitor:
         # hand over within the hand-over distance, and nearer than half the error at the stall
         # (a stall already within it — e.g. a few mm off, held by the collision constraint —
         # would otherwise be handed back at once)
-        for a in np.flatnonzero(self.moving):
-            ep, eo = _hand_error(x, hands, int(a))
-            self._handover[a] = (
+        for arm in np.flatnonzero(self.moving):
+            ep, eo = _hand_error(x, hands, int(arm))
+            self._handover[arm] = (
                 min(cfg.escape_handover_m * 1e3, 0.5 * ep),
                 min(cfg.escape_handover_rad, 0.5 * eo),
             )
