@@ -56,11 +56,14 @@ class CoreConfig:
       tolerance within ``escape_horizon_s`` [s] (0: never; then only a goal reached sooner, at
       the velocity limits, is taken) — the core solves the inverse kinematics once (at most
       ``escape_restarts`` random restarts, no timeout: deterministic) from the command, within
-      the cycle's bounds, with the held hand and the unselected elbows as further targets, and
-      replaces the moving hands' pose tasks by an attraction toward that configuration, at
-      ``escape_gain`` [1/s] × the distance (at most the velocity limits), until every moving hand
-      is within ``escape_handover_m`` [m] and ``escape_handover_rad`` [rad] of its target (then
-      the pose tasks again); at most ``escape_attempts`` escapes per target.
+      the cycle's bounds, with the held hand and the unselected elbows as further targets — with
+      ``collision_avoidance`` on, clear of self-collision by ``collision_safe_distance`` + 10 mm
+      (a retry from random starts: another configuration) — and replaces the moving hands' pose
+      tasks by an attraction toward that configuration (a differential base turns, drives,
+      turns), at ``escape_gain`` [1/s] × the distance (at most the velocity limits), until every
+      moving hand is within ``escape_handover_m`` [m] and ``escape_handover_rad`` [rad] of its
+      target and within half its error at the stall (then the pose tasks again); at most
+      ``escape_attempts`` escapes per target.
     * ``swivel_fade``: (|a| fully off, |a| fully on, |b| off [m], |b| on [m]) of the smooth fade of
       elbow tasks near the undefined swivel cases.
     """
