@@ -44,8 +44,8 @@ def _cpu_s(pid: int) -> float | None:
 
 
 def measure(scenario: str) -> tuple[dict[str, Any], dict[str, float], Any, Any]:
-    from redundancy.apps.run import RunOptions, run_scenario
-    from redundancy.apps.run_distributed import DistributedRun
+    from redundancy.apps.session import RunOptions, run_scenario
+    from redundancy.apps.session.distributed import DistributedRun
 
     cpu: dict[str, float] = {}
     last = [0.0]

@@ -39,7 +39,7 @@ PERIOD_S = 0.001
 
 
 def _run(scenario: str, period_s: float, log: bool, setup: Any = None) -> dict[str, Any]:
-    from redundancy.apps.run import RunOptions, run_scenario
+    from redundancy.apps.session import RunOptions, run_scenario
 
     with tempfile.TemporaryDirectory() as folder:
         options = RunOptions(

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 import redundancy as rd
+from redundancy.components.quintic import quintic_blend
 
 Vec = NDArray[np.float64]
 
@@ -75,12 +76,6 @@ def pose_error(a: Vec, b: Vec, arm: str) -> tuple[float, float]:
     pb, Rb = hand(b, arm)
     angle = Rotation.from_matrix(Ra.T @ Rb).magnitude()
     return float(np.linalg.norm(pa - pb)), math.degrees(float(angle))
-
-
-def quintic(s: float) -> float:
-    """The quintic (minimum-jerk) time law 10s³ − 15s⁴ + 6s⁵ of the trajectory module."""
-    s = min(1.0, max(0.0, s))
-    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
 def blend_poses(a: Vec, b: Vec, s: float) -> Vec:
@@ -188,7 +183,7 @@ class Loop:
         extra = 5  # cycles after convergence
         n_move, n_max = round(duration / dt), round((duration + settle) / dt)
         for k in range(n_max + 1):
-            s = quintic(k / n_move) if n_move else 1.0
+            s = quintic_blend(k / n_move) if n_move else 1.0
             target = blend_poses(x0, gx, s)
             redun = None if gr is None else r0 + s * (gr - r0)
             out = core.execute(self.q, target, redun)

@@ -14,7 +14,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from redundancy.apps.report.mcap_log import McapLog
-from redundancy.apps.run import RunOptions, run_scenario
+from redundancy.apps.session import RunOptions, run_scenario
 from redundancy.rtc import ExecutionContext, System
 
 ROS_NAME = re.compile(r"^(/[A-Za-z_][A-Za-z0-9_]*)+$")

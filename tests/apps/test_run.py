@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from redundancy.apps import cli, run
+from redundancy.apps import cli, run, session
 from redundancy.apps.report.mcap_log import VALUES_OFFSET, decode_values, encode_values
 from redundancy.apps.report.metrics import (
     FINAL_WINDOW_S,
@@ -26,6 +26,7 @@ from redundancy.apps.report.metrics import (
     rotation_angle_deg,
 )
 from redundancy.apps.report.summary import build_summary, phase_table
+from redundancy.apps.session import prepare
 from redundancy.core import Mode, RightLeft
 from redundancy.model import load_robot
 from redundancy.model.ports import port_catalog
@@ -71,8 +72,8 @@ def test_out_is_required(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_a_missing_scenario_is_reported_without_running(tmp_path: Path) -> None:
     lines: list[str] = []
-    options = run.RunOptions(scenario=str(tmp_path / "missing.yaml"), out=tmp_path / "out")
-    result = run.run_scenario(options, echo=lines.append)
+    options = session.RunOptions(scenario=str(tmp_path / "missing.yaml"), out=tmp_path / "out")
+    result = session.run_scenario(options, echo=lines.append)
     assert result.status == 2
     assert "missing.yaml" in "\n".join(lines)
     assert not (tmp_path / "out").exists()
@@ -82,9 +83,9 @@ def test_overrides_set_the_period_everywhere_and_the_scenario() -> None:
     import redundancy.components  # noqa: F401  (registers the types)
     from redundancy.rtc import read_system_file
 
-    description = read_system_file(run.SYSTEM_FILE)
-    options = run.RunOptions(period_s=0.002, simulator_mode="dynamic")
-    changed = run._with_overrides(description, options, Path("/x/short.yaml"))
+    description = read_system_file(session.SYSTEM_FILE)
+    options = session.RunOptions(period_s=0.002, simulator_mode="dynamic")
+    changed = prepare.with_overrides(description, options, Path("/x/short.yaml"))
     assert changed.period_s == 0.002
     configs = {spec.type_name: spec.config for spec in changed.components}
     for type_name in ("RedundancySolutionCore", "Simulator", "SmartPalController"):
@@ -331,8 +332,8 @@ def test_the_default_scenario_passes_under_injected_jitter(spec: str) -> None:
     broken between two commands), and the summary counts what was injected."""
     from redundancy.rtc import JitterModel
 
-    result = run.run_scenario(
-        run.RunOptions(
+    result = session.run_scenario(
+        session.RunOptions(
             "default",
             out=None,
             video=False,
@@ -373,8 +374,8 @@ def test_the_plots_get_one_range_per_limit_change(
         return real(*args, **kwargs)
 
     monkeypatch.setattr(plots, "write_plots", spy)
-    options = run.RunOptions("short", out=tmp_path, video=False, progress=False, log=False)
-    result = run.run_scenario(options, lambda line: None)
+    options = session.RunOptions("short", out=tmp_path, video=False, progress=False, log=False)
+    result = session.run_scenario(options, lambda line: None)
     assert result.status == 0 and len(seen) == 1
     changes = seen[0]
     assert 1 <= len(changes) <= len(result.phases) + 1, len(changes)

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from redundancy.apps.run import RunOptions, RunResult, run_scenario
-from redundancy.apps.run_distributed import DistributedRun
+from redundancy.apps.session import RunOptions, RunResult, run_scenario
+from redundancy.apps.session.distributed import DistributedRun
 from redundancy.core import Mode, RightLeft
 
 COMPONENTS = {
@@ -256,7 +256,7 @@ def test_motion_resumes_within_a_second_of_the_restart(
 
 
 def test_a_process_that_cannot_start_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
-    import redundancy.apps.run_distributed as run_distributed
+    import redundancy.apps.session.distributed as run_distributed
     from redundancy.apps.distributed import LaunchError
 
     def failing_launch(*args: object, **kwargs: object) -> None:

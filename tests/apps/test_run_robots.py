@@ -13,7 +13,7 @@ import yaml
 from mcap.reader import make_reader
 
 from redundancy.apps.cli import main
-from redundancy.apps.run import RunOptions, RunResult, run_scenario
+from redundancy.apps.session import RunOptions, RunResult, run_scenario
 from redundancy.components.scenario import load_scenario
 from redundancy.components.scenario_generate import generate_scenario
 from redundancy.model import load_robot, shipped_robots

@@ -13,6 +13,7 @@ import pinocchio as pin
 import pytest
 
 import redundancy as rd
+from redundancy.components.quintic import quintic_blend
 from redundancy.components.scenario import (
     ROTATION_INPUT_TOLERANCE,
     Reference,
@@ -436,8 +437,7 @@ class References:
 
     @staticmethod
     def _s(t: float, t0: float, duration: float) -> float:
-        s = min(1.0, max(0.0, (t - t0) / duration))
-        return s * s * s * (10 - 15 * s + 6 * s * s)
+        return quintic_blend((t - t0) / duration)
 
     def retarget(self, phase: PlannedPhase, t: float) -> None:
         self.sample(t)

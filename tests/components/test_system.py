@@ -17,7 +17,7 @@ pytest.importorskip("mujoco", reason="mujoco==4.0.1 is not installed")
 
 import redundancy.components  # noqa: F401  (registers the component types)
 from redundancy.apps import cli
-from redundancy.apps.run import SYSTEM_FILE, RunOptions, run_scenario
+from redundancy.apps.session import SYSTEM_FILE, RunOptions, run_scenario
 from redundancy.rtc import load_system, read_system_file
 
 # spec §5.3 (the connection table of RT System Editor), then the simulator's links

@@ -27,11 +27,6 @@ def comfortable_pose(core: rd.RedundancySolutionCore) -> np.ndarray:
     return q
 
 
-def quintic(s: float) -> float:
-    s = min(1.0, max(0.0, s))
-    return s * s * s * (10 - 15 * s + 6 * s * s)
-
-
 def pose_error(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     """(position error [mm], orientation error [deg]) between two 12-value port poses."""
     pa, pb = a[:3], b[:3]

@@ -15,7 +15,7 @@ import pytest
 
 from redundancy.apps import cli, distributed
 from redundancy.apps import component as component_app
-from redundancy.apps import run as run_app
+from redundancy.apps import session as run_session
 from redundancy.rtc import Clock, ComponentState, ServiceUnavailable, read_system_file
 from redundancy.rtc.dds import (
     STATE_CODES,
@@ -231,7 +231,7 @@ def test_params_are_yaml_values() -> None:
 
 
 def test_aligned_slots_follow_the_execution_order() -> None:
-    description = read_system_file(run_app.SYSTEM_FILE)
+    description = read_system_file(run_session.SYSTEM_FILE)
     order = list(description.order)
     offsets = [component_app.slot_offset_s(description, name, 0.01) for name in order]
     assert offsets == pytest.approx([0.002 * i for i in range(len(order))])

@@ -351,7 +351,7 @@ def test_unknown_and_undeclared_parameters_are_errors(system_file: SystemFile) -
 
 
 def test_the_sample_system_takes_the_robot_as_a_parameter() -> None:
-    from redundancy.apps.run import SYSTEM_FILE
+    from redundancy.apps.session import SYSTEM_FILE
 
     description = read_system_file(SYSTEM_FILE, {"robot": "pr2"})
     assert description.parameters == {"robot": "pr2"}

@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from redundancy.apps import distributed
-from redundancy.apps.run import SYSTEM_FILE, initial_state
+from redundancy.apps.session import SYSTEM_FILE
+from redundancy.apps.session.prepare import initial_state
 from redundancy.apps.viewer import RemoteSystemSession, Viewer
 from redundancy.apps.viewer.remote import TELEOPERATION_NOTE, find_topics
 from redundancy.components.controller import SmartPalController

@@ -19,7 +19,8 @@ from redundancy.apps.viewer import (
     ReplaySession,
     SampleSystemSession,
 )
-from redundancy.apps.viewer.session import TargetOverride, blend_hand_poses, quintic
+from redundancy.apps.viewer.session import TargetOverride, blend_hand_poses
+from redundancy.components.quintic import quintic_blend as quintic
 from redundancy.core.types import Mode, RedundantAxesMask, RightLeft
 from redundancy.model import load_robot
 from redundancy.model.ports import port_catalog, poses_from_port
@@ -289,7 +290,7 @@ def test_a_bad_log_is_reported(tmp_path: Path) -> None:
 
 
 def test_the_log_of_redundancy_run_replays(tmp_path: Path) -> None:
-    from redundancy.apps.run import RunOptions, run_scenario
+    from redundancy.apps.session import RunOptions, run_scenario
 
     result = run_scenario(
         RunOptions("short", tmp_path, video=False, plots=False, progress=False), echo=print
@@ -314,7 +315,7 @@ def test_the_log_of_redundancy_run_replays(tmp_path: Path) -> None:
 def test_the_sample_system_and_its_replay_on_another_robot(tmp_path: Path) -> None:
     """``redundancy view --robot pr2``: the sample system on PR2 (its generated scenario, its
     axes in the panel's state); and the log of ``redundancy run --robot pr2`` replays as PR2."""
-    from redundancy.apps.run import RunOptions, run_scenario
+    from redundancy.apps.session import RunOptions, run_scenario
 
     session = SampleSystemSession("short", playing=False, robot="pr2")
     try:

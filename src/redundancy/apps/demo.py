@@ -290,11 +290,6 @@ def print_kinematics(robot: RobotDescription, q_port: FloatArray, write: Writer)
     _wrapped(write, f"Redundant coordinates r(q) (redun_cur_out): {', '.join(values)}")
 
 
-def _quintic(s: float) -> float:
-    s = min(1.0, max(0.0, s))
-    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-
-
 def print_closed_loop(
     robot: RobotDescription,
     q_port: FloatArray,
@@ -308,6 +303,7 @@ def print_closed_loop(
     import numpy as np
 
     import redundancy as rd
+    from redundancy.components.quintic import quintic_blend
     from redundancy.kinematics import Kinematics
     from redundancy.model.ports import port_catalog, poses_to_port
 
@@ -349,7 +345,7 @@ def print_closed_loop(
     write()
 
     def target(k: int) -> FloatArray:
-        u = _quintic(k / move_cycles)
+        u = quintic_blend(k / move_cycles)
         T = start.copy()
         for a in range(kin.n_arms):
             T[a, :3, 3] = start[a, :3, 3] + u * (goal[a, :3, 3] - start[a, :3, 3])

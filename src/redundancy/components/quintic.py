@@ -28,9 +28,17 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Quintic", "time_law"]
+__all__ = ["Quintic", "quintic_blend", "time_law"]
 
 FloatArray = npt.NDArray[np.float64]
+
+
+def quintic_blend(u: float) -> float:
+    """The rest-to-rest quintic (minimum-jerk) blend ``s(u) = 10u³ − 15u⁴ + 6u⁵`` [-] of
+    normalised time ``u`` (clamped to [0, 1]): 0 at ``u ≤ 0``, 1 at ``u ≥ 1``, zero velocity
+    and acceleration at both ends (peak rate 1.875 at ``u = 0.5``)."""
+    u = min(max(u, 0.0), 1.0)
+    return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
 
 
 def time_law(u: float) -> tuple[float, float, float]:

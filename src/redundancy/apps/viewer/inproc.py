@@ -1,7 +1,7 @@
 """In-process sessions: the sample system (as ``redundancy run`` builds it) and the core alone.
 
 **The sample system** (:class:`SampleSystemSession`). The system is built by the functions of
-:mod:`redundancy.apps.run` (system file, scenario, period and initial configuration exactly as
+:mod:`redundancy.apps.session` (system file, scenario, period and initial configuration exactly as
 ``redundancy run``), then one component is added: :class:`OperatorComponent` ("Viewer"), spliced
 into the two target connections of spec §5.3 and bound to ``toRedundancy``::
 
@@ -269,16 +269,17 @@ class SampleSystemSession(ViewerSession):
         system_file: str | None = None,
         robot: str | None = None,
     ) -> None:
-        from redundancy.apps import run as run_app
+        from redundancy.apps import session as run_session
+        from redundancy.apps.session import prepare
         from redundancy.model import DEFAULT_ROBOT, load_robot
         from redundancy.rtc import read_system_file
 
         self._scenario = scenario
         self._period_override = period_s
         self._system_file = system_file
-        self._robot_spec = run_app.robot_spec(robot) if robot is not None else None
+        self._robot_spec = prepare.robot_spec(robot) if robot is not None else None
         self._playing_at_start = playing
-        path = Path(system_file) if system_file is not None else run_app.SYSTEM_FILE
+        path = Path(system_file) if system_file is not None else run_session.SYSTEM_FILE
         given = {"robot": self._robot_spec} if self._robot_spec is not None else None
         self._description = read_system_file(path, given)
         self.robot = load_robot(str(self._description.parameters.get("robot", DEFAULT_ROBOT)))
@@ -293,12 +294,14 @@ class SampleSystemSession(ViewerSession):
     # ------------------------------------------------------------------ building
     def _build(self) -> _Built:
         import redundancy.components  # noqa: F401  (registers the component types)
-        from redundancy.apps import run as run_app
+        from redundancy.apps import session as run_session
+        from redundancy.apps.session import prepare
+        from redundancy.apps.session.inprocess import InProcessSession
         from redundancy.components.planner import Planner
         from redundancy.components.scenario import load_scenario, scenario_path
         from redundancy.components.trajectory import TrajectoryCalculation
 
-        options = run_app.RunOptions(
+        options = run_session.RunOptions(
             scenario=self._scenario,
             out=None,
             period_s=self._period_override,
@@ -307,15 +310,17 @@ class SampleSystemSession(ViewerSession):
             plots=False,
             progress=False,
             system_file=(
-                Path(self._system_file) if self._system_file is not None else run_app.SYSTEM_FILE
+                Path(self._system_file)
+                if self._system_file is not None
+                else run_session.SYSTEM_FILE
             ),
             robot=self._robot_spec,
         )
         scenario = load_scenario(options.scenario, self.robot)
         generated = scenario.file.startswith("<")  # a scenario generated for the robot
         path = Path(options.scenario) if generated else scenario_path(options.scenario)
-        description = run_app._with_overrides(self._description, options, path)
-        built = run_app._Session(options, scenario, description, logger.info)
+        description = prepare.with_overrides(self._description, options, path)
+        built = InProcessSession(options, scenario, description, logger.info)
         system: System = built.system
         core = built.core
         operator = OperatorComponent(OPERATOR, self.robot)
@@ -545,10 +550,8 @@ class CoreOnlySession(ViewerSession):
         self._stepper = RealTimeStepper(self._step, self.period_s, self._lock, "viewer-core")
 
     def _build(self) -> None:
-        from redundancy.apps.demo import comfortable_pose
-
         self.core = RedundancySolutionCore(self.period_s, self.robot, None, self._implementation)
-        self._q = comfortable_pose(self.robot)
+        self._q = self.robot.home_port()  # the robot file's home, port units
         placeholder = np.zeros(len(self._layout_xyzr))
         for rows in self._layout_xyzr.rotation_index:
             placeholder[rows] = np.eye(3).reshape(9)

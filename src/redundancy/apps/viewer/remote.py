@@ -4,7 +4,7 @@
 distributed system (``redundancy run --distributed``, :func:`redundancy.apps.distributed.launch`
 or ``redundancy component`` processes started by hand) as an *observer* and a *service
 client*, as the launching process of ``run --distributed`` does
-(:mod:`redundancy.apps.run_distributed`). Its transport hosts one component of its own, the
+(:mod:`redundancy.apps.session.distributed`). Its transport hosts one component of its own, the
 operator ("Viewer"), which owns nothing but a consumer of ``toRedundancy``.
 
 What it reads (the newest value of each topic; every sample of the core's ``state_out``):
@@ -252,7 +252,8 @@ class RemoteSystemSession(ViewerSession):
         robot: str | None = None,
     ) -> None:
         import redundancy.components  # noqa: F401  (registers the component types)
-        from redundancy.apps import run as run_app
+        from redundancy.apps import session as run_session
+        from redundancy.apps.session import prepare
         from redundancy.components.controller_model import JointMap, drive_of
         from redundancy.components.core_component import STALE_BITS, state_layout
         from redundancy.core import RedundancySolutionCore
@@ -260,8 +261,8 @@ class RemoteSystemSession(ViewerSession):
         from redundancy.rtc import read_system_file
         from redundancy.rtc.dds import DdsOptions, DdsTransport, DdsUnavailable
 
-        path = Path(system_file) if system_file is not None else run_app.SYSTEM_FILE
-        given = {"robot": run_app.robot_spec(robot)} if robot is not None else None
+        path = Path(system_file) if system_file is not None else run_session.SYSTEM_FILE
+        given = {"robot": prepare.robot_spec(robot)} if robot is not None else None
         self.description = read_system_file(path, given)
         self.robot = load_robot(str(self.description.parameters.get("robot", DEFAULT_ROBOT)))
         self.topics = find_topics(self.description)

@@ -36,6 +36,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
+from redundancy.components.quintic import quintic_blend
 from redundancy.core.types import LimitValue, ReturnID
 from redundancy.model import RobotDescription
 from redundancy.model.ports import PortLayout
@@ -52,7 +53,6 @@ __all__ = [
     "ViewerSession",
     "blend_hand_poses",
     "hand_errors",
-    "quintic",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -71,12 +71,6 @@ HANDBACK_S = 1.0
 """When the operator lets go, the targets blend back to the scenario's over this time [s]."""
 HISTORY_S = 10.0
 """The tracking-error history covers this much of the latest time [s]."""
-
-
-def quintic(s: float) -> float:
-    """The quintic (minimum-jerk) time law 10s³ − 15s⁴ + 6s⁵, clamped to [0, 1]."""
-    s = min(1.0, max(0.0, s))
-    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
 @dataclass(frozen=True)
@@ -233,7 +227,7 @@ class TargetOverride:
                 self._from = None
                 out = upstream
             else:
-                out = self._blend(self._from, upstream, quintic(s))
+                out = self._blend(self._from, upstream, quintic_blend(s))
         else:
             out = upstream
         if out is not None:

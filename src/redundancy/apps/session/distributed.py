@@ -1,4 +1,4 @@
-"""``redundancy run --distributed``: the sample system with every component in its own process.
+"""The distributed session (``redundancy run --distributed``): every component in its own process.
 
 :class:`DistributedSession` starts one ``redundancy component`` process per component of the
 system file (:func:`redundancy.apps.distributed.launch`: one DDS namespace per run, a shared time
@@ -43,7 +43,6 @@ import os
 import tempfile
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -52,20 +51,23 @@ import numpy as np
 from redundancy.apps.distributed import WARM_UP, launch, pids, process_stats, shutdown
 from redundancy.apps.report.plots import LimitChange
 from redundancy.apps.report.timeline import Timeline
-from redundancy.apps.run import (
+from redundancy.apps.session.options import (
     PROGRESS_EVERY_S,
     STOP_MARGIN_S,
     Echo,
     RunOptions,
     RunResult,
     SystemMismatchError,
-    _Report,
-    initial_state,
+)
+from redundancy.apps.session.prepare import initial_state
+from redundancy.apps.session.report import (
+    Report,
     jitter_summary,
     layouts_by_type,
     progress_bar,
     show_progress,
 )
+from redundancy.apps.session.supervision import DistributedRun
 from redundancy.components.controller import SmartPalController
 from redundancy.components.core_component import state_layout
 from redundancy.components.scenario_plan import Plan, compile_plan
@@ -76,7 +78,7 @@ from redundancy.rtc import ComponentState, ConnectorPolicy, InPort, LiveClock, S
 from redundancy.rtc.dds import STATE_CODES, STATE_PORT, DdsOptions, DdsTransport, monitor
 
 if TYPE_CHECKING:
-    import subprocess
+    pass
 
 __all__ = ["DistributedRun", "DistributedSession"]
 
@@ -108,72 +110,6 @@ def _namespace() -> str:
     return f"run_{os.getpid()}_{time.time_ns() // 1_000_000 % 10**9}"
 
 
-@dataclass
-class DistributedRun:
-    """A running distributed session, as ``RunOptions.supervise`` sees it.
-
-    Attributes:
-        processes: the process of each component (by component name; replaced on restart).
-        names: component name by type (``"Planner"`` → its name in the system file).
-        timeline: the core's cycles received so far.
-        simulator_q: the simulator's ``q_cur_out`` samples received so far: (arrival time on
-            the shared clock [s], the 23 real joints [rad]).
-        epoch: the launch's time base (UNIX seconds): every process's clock reads seconds since.
-        planner: the newest ``phase_out`` value of the planner (phase index, scenario time
-            [s], finished, calls, rejected calls; ``None`` before any).
-        restarts: component names, once per restart.
-        outage_s: wall time [s] from each :meth:`kill` to the end of its :meth:`restart` (the
-            new process active), summed: the run waits that much longer for the planner.
-    """
-
-    processes: dict[str, subprocess.Popen[bytes]]
-    names: dict[str, str]
-    timeline: Timeline
-    simulator_q: list[tuple[float, np.ndarray]]
-    epoch: float
-    launch_args: dict[str, Any]
-    planner: list[float] | None = None
-    restarts: list[str] = field(default_factory=list)
-    outage_s: float = 0.0
-    _expected_exits: set[str] = field(default_factory=set)
-    _down_since: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def now(self) -> float:
-        """Seconds since :attr:`epoch` (the components' clocks)."""
-        return time.time() - self.epoch
-
-    def kill(self, name: str) -> None:
-        """Kill the process of component ``name`` (SIGKILL: no clean stop, as a crash)."""
-        process = self.processes[name]
-        self._expected_exits.add(name)
-        self._down_since.setdefault(name, time.perf_counter())
-        process.kill()
-        process.wait()
-
-    def restart(self, name: str) -> None:
-        """Start component ``name`` again in a new process (stopping the old one if it still
-        runs), on the same namespace and time base; returns once it is active. The others are
-        not touched."""
-        began = time.perf_counter()
-        old = self.processes[name]
-        if old.poll() is None:
-            self.kill(name)
-        started = launch(components=[name], epoch=self.epoch, append_logs=True, **self.launch_args)
-        self.processes[name] = started[name]
-        self._expected_exits.discard(name)
-        self.restarts.append(name)
-        self.outage_s += time.perf_counter() - self._down_since.pop(name, began)
-
-    def exited(self) -> dict[str, int]:
-        """Processes that exited unexpectedly (not through :meth:`kill`): their exit codes."""
-        return {
-            name: code
-            for name, process in self.processes.items()
-            if (code := process.poll()) is not None and name not in self._expected_exits
-        }
-
-
 def _names_by_type(description: SystemDescription) -> dict[str, str]:
     names: dict[str, str] = {}
     for spec in description.components:
@@ -197,7 +133,7 @@ def _names_by_type(description: SystemDescription) -> dict[str, str]:
     return names
 
 
-class DistributedSession(_Report):
+class DistributedSession(Report):
     """One distributed run (see the module documentation)."""
 
     def __init__(
@@ -431,7 +367,7 @@ class DistributedSession(_Report):
         last = len(timeline.phases) - 1
         until = timeline.phase_end_s(last) if finished and last >= 0 else None
         data = timeline.run_data(until)
-        results = self._evaluate(data, timeline.phases)
+        results = self.evaluate(data, timeline.phases)
         every = timeline.time  # all the cycles received, over the run's whole wall time
         # the span of the core's clock (the shared time base, kept through stalls: cycles a
         # stall dropped count as time that passed)
@@ -439,7 +375,7 @@ class DistributedSession(_Report):
         stats = process_stats(log_dir, self.configs)
         simulator_mode = str(self.configs[self.names["Simulator"]].get("mode", "high_gain"))
         video = self._video(recorded, timeline, data.time[0] if len(data.time) else 0.0)
-        summary = self._summary(
+        summary = self.summary(
             results,
             simulated_s=simulated_s,
             wall_s=wall_s,
@@ -466,7 +402,7 @@ class DistributedSession(_Report):
                 "process_logs": str(log_dir),
             },
         )
-        self._write(
+        self.write(
             summary, data, results, self._limit_changes(timeline), self._vehicle(recorded, data)
         )
         rejected = (
@@ -474,7 +410,7 @@ class DistributedSession(_Report):
             if rejected_calls
             else []
         )
-        self._report(summary, results, failed, rejected)
+        self.print_report(summary, results, failed, rejected)
         status = 0 if summary["passed"] and not failed else 1
         return RunResult(summary, results, status, self.files)
 
@@ -527,7 +463,7 @@ class DistributedSession(_Report):
             names = [name for t, name in starts if t <= now + 1e-9]
             return f"t = {now:6.2f} s   {names[-1] if names else 'start-up'}"
 
-        settings = self._video_settings()
+        settings = self.video_settings()
         video = replay_video(
             out / "video.mp4",
             [t - start for t in times[:n]],
