@@ -28,9 +28,10 @@ import numpy as np
 import numpy.typing as npt
 
 import redundancy as rd
+from redundancy.components.ports import port_catalog
 from redundancy.kinematics import Kinematics
 from redundancy.model import RobotDescription, SlotKind
-from redundancy.model.ports import port_catalog, poses_to_port
+from redundancy.model.ports import poses_to_port
 
 __all__ = [
     "PERIOD",

@@ -27,9 +27,9 @@ from redundancy.apps.report.metrics import (
 )
 from redundancy.apps.report.summary import build_summary, phase_table
 from redundancy.apps.session import prepare
+from redundancy.components.ports import port_catalog
 from redundancy.core import Mode, RightLeft
 from redundancy.model import load_robot
-from redundancy.model.ports import port_catalog
 
 FloatArray = npt.NDArray[np.float64]
 PERIOD = 0.01

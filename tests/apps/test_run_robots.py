@@ -14,10 +14,10 @@ from mcap.reader import make_reader
 
 from redundancy.apps.cli import main
 from redundancy.apps.session import RunOptions, RunResult, run_scenario
+from redundancy.components.ports import port_catalog
 from redundancy.components.scenario import load_scenario
 from redundancy.components.scenario_generate import generate_scenario
 from redundancy.model import load_robot, shipped_robots
-from redundancy.model.ports import port_catalog
 from tests.model.robot_files import synthetic_robot, write_robot
 
 OTHER_ROBOTS = [name for name in shipped_robots() if name != "smartpal5"]

@@ -11,9 +11,9 @@ import pytest
 
 from redundancy.components.controller import SmartPalController
 from redundancy.components.controller_model import ControllerCore, FiniteDifference, JointMap
+from redundancy.components.ports import port_catalog
 from redundancy.kinematics.omni_drive import OmniDrive
 from redundancy.model import RobotDescription, SlotKind, load_robot
-from redundancy.model.ports import port_catalog
 from redundancy.rtc import (
     ComponentState,
     InPort,

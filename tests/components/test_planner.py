@@ -13,9 +13,10 @@ import pytest
 
 import redundancy as rd
 from redundancy.components.planner import Planner
+from redundancy.components.ports import port_catalog
 from redundancy.components.scenario import ScenarioError, load_scenario, rpy_to_matrix
 from redundancy.kinematics import Kinematics
-from redundancy.model.ports import final_target_to_pose, port_catalog
+from redundancy.model.ports import final_target_to_pose
 from redundancy.rtc import (
     Clock,
     Component,

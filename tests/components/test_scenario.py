@@ -13,6 +13,7 @@ import pinocchio as pin
 import pytest
 
 import redundancy as rd
+from redundancy.components.ports import port_catalog
 from redundancy.components.quintic import quintic_blend
 from redundancy.components.scenario import (
     ROTATION_INPUT_TOLERANCE,
@@ -28,7 +29,7 @@ from redundancy.components.scenario import (
 from redundancy.components.scenario_plan import PlannedPhase, compile_plan
 from redundancy.components.scenario_schema import schema
 from redundancy.kinematics import Kinematics
-from redundancy.model.ports import final_target_to_pose, port_catalog
+from redundancy.model.ports import final_target_to_pose
 
 DATA = Path(__file__).parent / "data"
 RIGHT, LEFT, DUAL = rd.RightLeft.RIGHT, rd.RightLeft.LEFT, rd.RightLeft.DUAL

@@ -11,17 +11,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from redundancy.components.ports import port_catalog
 from redundancy.components.quintic import Quintic, time_law
 from redundancy.components.trajectory import TrajectoryCalculation
 from redundancy.components.trajectory_channels import LinearChannel, RotationChannel
 from redundancy.components.trajectory_so3 import body_rates, exp_so3, log_so3, orthonormalize
 from redundancy.model import load_robot
-from redundancy.model.ports import (
-    port_catalog,
-    pose_to_final_target,
-    transforms_to_xyzr,
-    xyzr_to_transforms,
-)
+from redundancy.model.ports import pose_to_final_target, transforms_to_xyzr, xyzr_to_transforms
 from redundancy.rtc import ComponentState, InPort, OutPort, TimedDoubleSeq, default_registry
 
 ROBOT = load_robot()

@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 import redundancy as rd
-from redundancy.model.ports import port_catalog
+from redundancy.components.ports import port_catalog
 
 from .loop import comfortable_pose
 

@@ -6,29 +6,21 @@ lockstep, and the named service forms."""
 
 from __future__ import annotations
 
-import functools
 import math
-import tempfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import redundancy as rd
-from redundancy.model import RobotDescription, load_robot
 
-from ..model.robot_files import synthetic_robot, write_robot
+from ..robots import robot_named
 from .loop import DT, ClosedLoop, displaced, pose_error
 
 ROBOTS = ("smartpal5", "tiago_dual", "pr2", "tiago_pro", "synthetic")
 IDENTITY24 = np.tile(np.r_[0.0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1], 2)
 
 
-@functools.cache
-def _robot(name: str) -> RobotDescription:
-    if name == "synthetic":
-        return load_robot(write_robot(Path(tempfile.mkdtemp()), synthetic_robot()))
-    return load_robot(name)
+_robot = robot_named
 
 
 def _start(core: rd.RedundancySolutionCore) -> tuple[ClosedLoop, np.ndarray]:

@@ -40,7 +40,7 @@ def port_values(seed: int = 1) -> dict[str, tuple[type[Any], Any]]:
     plus one of every other carried type; stamps and data that DDS must carry exactly."""
     import numpy as np
 
-    from redundancy.model.ports import port_catalog
+    from redundancy.components.ports import port_catalog
 
     rng = np.random.default_rng(seed)
     values: dict[str, tuple[type[Any], Any]] = {}

@@ -27,11 +27,13 @@ import pytest
 
 from redundancy.apps.component import SYSTEM_FILE
 from redundancy.components.core_component import RedundancySolutionCoreComponent
-from redundancy.model.ports import PortLayout, port_catalog
+from redundancy.components.ports import port_catalog
+from redundancy.model.ports import PortLayout
 from redundancy.rtc import Clock, Component, ComponentState, InPort, read_system_file
 from redundancy.rtc.dds import DdsConnector, DdsOptions, DdsTransport, build_node, execution_context
 from redundancy.rtc.dds.services import CallStatus
 from redundancy.rtc.execution import RealTimeExecutionContext
+from tests.waiting import wait_until
 
 from . import foreign
 from .conftest import SPAWN
@@ -146,11 +148,7 @@ def node(request: pytest.FixtureRequest, domain: int, namespace: str) -> Iterato
 
 
 def wait_for(condition: Callable[[], bool], what: str) -> None:
-    deadline = time.monotonic() + LOADED_S
-    while not condition():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"not within {LOADED_S} s: {what}")
-        time.sleep(0.002)
+    wait_until(condition, LOADED_S, what, poll_s=0.002)
 
 
 def good_value(layout: PortLayout) -> list[float]:

@@ -1,20 +1,8 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from redundancy.kinematics import Kinematics
-from redundancy.model import RobotDescription, load_robot
-
-
-@pytest.fixture(scope="session")
-def robot() -> RobotDescription:
-    return load_robot()
-
-
-@pytest.fixture(scope="session")
-def kin(robot: RobotDescription) -> Kinematics:
-    return Kinematics(robot)
+from redundancy.model import RobotDescription
 
 
 def random_virtual(robot: RobotDescription, rng: np.random.Generator) -> np.ndarray:

@@ -10,13 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from redundancy.components.names import ComponentType as Component
+from redundancy.components.ports import port_catalog
 from redundancy.model.ports import (
-    Component,
     PortLayout,
     final_target_to_pose,
     from_si,
     hg_matrix_to_transform,
-    port_catalog,
     pose_to_final_target,
     poses_from_port,
     to_si,

@@ -11,13 +11,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from redundancy.components.names import ComponentType as Component
+from redundancy.components.ports import port_catalog
 from redundancy.model import load_robot
 from redundancy.model.ports import (
-    Component,
     PortLayout,
     Rejection,
     RejectionKind,
-    port_catalog,
     validate,
     validate_hg_matrix,
 )

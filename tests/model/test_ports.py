@@ -11,17 +11,11 @@ import numpy as np
 import pytest
 import yaml
 
+from redundancy.components.names import ComponentType as Component
+from redundancy.components.ports import PortCatalog, port_catalog
 from redundancy.model import RobotDescription, SlotKind, load_robot
 from redundancy.model.loader import DATA_DIR
-from redundancy.model.ports import (
-    Component,
-    Direction,
-    PortCatalog,
-    PortLayout,
-    PoseBlock,
-    Unit,
-    port_catalog,
-)
+from redundancy.model.ports import Direction, PortLayout, PoseBlock, Unit
 from redundancy.rtc import TimedDoubleSeq
 
 CORE, CTRL, SIM = Component.CORE, Component.CONTROLLER, Component.SIMULATOR

@@ -20,11 +20,6 @@ from .robot_files import synthetic_robot, write_robot
 SHIPPED = ("pr2", "smartpal5", "tiago_dual", "tiago_pro")
 
 
-@pytest.fixture(scope="module")
-def synthetic(tmp_path_factory: pytest.TempPathFactory) -> RobotDescription:
-    return load_robot(write_robot(tmp_path_factory.mktemp("synthetic"), synthetic_robot()))
-
-
 @pytest.fixture(scope="module", params=[*SHIPPED, "synthetic"])
 def robot(request: pytest.FixtureRequest, synthetic: RobotDescription) -> RobotDescription:
     name = str(request.param)

@@ -13,19 +13,17 @@ import pytest
 
 from redundancy.components.controller_model import JointMap, drive_of
 from redundancy.kinematics import Kinematics
-from redundancy.model import RobotDescription, load_robot, shipped_robots
+from redundancy.model import RobotDescription, load_robot
 from redundancy.sim import Simulator, sim_joints
 from redundancy.sim.mjcf import SERVO_SUFFIX, prepare_urdf
-from tests.model.robot_files import synthetic_robot, write_robot
+from tests.robots import ALL_ROBOTS, robot_named
 
 FK_TOLERANCE_M = 1e-3  # the brief's bound; the models agree to ~1e-12 m
 
 
-@pytest.fixture(scope="module", params=[*shipped_robots(), "synthetic"])
-def robot(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Any:
-    if request.param == "synthetic":
-        return load_robot(write_robot(tmp_path_factory.mktemp("synthetic"), synthetic_robot()))
-    return load_robot(request.param)
+@pytest.fixture(scope="module", params=ALL_ROBOTS)
+def robot(request: pytest.FixtureRequest) -> Any:
+    return robot_named(request.param)
 
 
 @pytest.fixture(scope="module")

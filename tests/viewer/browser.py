@@ -7,8 +7,7 @@ from __future__ import annotations
 
 import io
 import tempfile
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -39,16 +38,6 @@ requires_chromium = pytest.mark.skipif(
     not CHROMIUM.exists(), reason="Debian's chromium is not installed (.ci/run installs it)"
 )
 """Mark of the browser tests: skipped where ``/usr/bin/chromium`` is missing."""
-
-
-def wait_until(condition: Callable[[], bool], timeout: float = 60.0, what: str = "") -> None:
-    """Poll ``condition`` until it holds; fail after ``timeout`` [s], a bound that holds on a
-    fully loaded machine (a page with software WebGL once needed more than 10 s there)."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out waiting for {what or condition}")
-        time.sleep(0.05)
 
 
 # Playwright's locators wait on the page's busy main thread (software WebGL), so the checks

@@ -20,10 +20,11 @@ from redundancy.apps.viewer import (
     SampleSystemSession,
 )
 from redundancy.apps.viewer.session import TargetOverride, blend_hand_poses
+from redundancy.components.ports import port_catalog
 from redundancy.components.quintic import quintic_blend as quintic
 from redundancy.core.types import Mode, RedundantAxesMask, RightLeft
 from redundancy.model import load_robot
-from redundancy.model.ports import port_catalog, poses_from_port
+from redundancy.model.ports import poses_from_port
 
 FloatArray = npt.NDArray[np.float64]
 ROBOT = load_robot()

@@ -305,7 +305,7 @@ def print_closed_loop(
     import redundancy as rd
     from redundancy.components.quintic import quintic_blend
     from redundancy.kinematics import Kinematics
-    from redundancy.model.ports import port_catalog, poses_to_port
+    from redundancy.model.ports import module_ports, poses_to_port
 
     core = rd.RedundancySolutionCore(period=period, robot=robot)
     reply = core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
@@ -319,7 +319,7 @@ def print_closed_loop(
 
     kin = Kinematics(robot)
     kin.update(q_port * robot.to_si)
-    layout = port_catalog(robot).layout("RedundancySolutionCore", "xyzR_in")
+    layout = module_ports(robot)["xyzR_in"]
     start = kin.control_point.copy()
     goal = start.copy()
     dx, dy, dz = (v * 1e-3 for v in HAND_SHIFT_MM)

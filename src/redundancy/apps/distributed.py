@@ -323,8 +323,9 @@ def warm_up(component: Any) -> None:
     receives data. The component itself is not touched."""
     import numpy as np
 
+    from redundancy.components.ports import port_catalog
     from redundancy.model import load_robot
-    from redundancy.model.ports import port_catalog, validate
+    from redundancy.model.ports import validate
     from redundancy.rtc import TimedDoubleSeq
 
     robot = getattr(component, "robot", None)  # the sample components' robot parameter

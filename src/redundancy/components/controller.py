@@ -1,6 +1,6 @@
 """``SmartPalController``: the real ↔ virtual model conversion of the sample system (spec §5).
 
-Ports (layouts from :func:`~redundancy.model.ports.port_catalog`, component
+Ports (layouts from :func:`~redundancy.components.ports.port_catalog`, component
 ``SmartPalController``; all ``TimedDoubleSeq``):
 
 * in ``q_cur_in`` — the real model's current joints [rad; m for prismatic joints], from the
@@ -59,17 +59,19 @@ import numpy.typing as npt
 from redundancy.rtc import TimedDoubleSeq
 
 from ..model import DEFAULT_ROBOT, RobotDescription, load_robot
-from ..model.ports import PortLayout, from_si, port_catalog, to_si, validate
+from ..model.ports import PortLayout, from_si, to_si, validate
 from ..rtc import Component, InPort, Parameter, register_component
 from .controller_model import ControllerCore
 from .input_guard import guard_in_ports
+from .names import ComponentType
+from .ports import port_catalog
 from .staleness import StaleWatch, max_age_parameter
 
 __all__ = ["SmartPalController"]
 
 FloatArray = npt.NDArray[np.float64]
 
-COMPONENT = "SmartPalController"
+COMPONENT = ComponentType.CONTROLLER
 
 
 def _pose(value: Any) -> tuple[float, float, float]:

@@ -1,7 +1,7 @@
 """The ``RedundancySolutionCore`` component: the core of spec §2 behind its ports and service.
 
 Ports (``TimedDoubleSeq``, port units: mm and degree; layouts in
-:func:`redundancy.model.ports.port_catalog` under ``"RedundancySolutionCore"``):
+:func:`redundancy.components.ports.port_catalog` under ``"RedundancySolutionCore"``):
 
 =================  ====  =============================================================
 ``q_cur_in``       in    current virtual-model joints (23)
@@ -96,7 +96,7 @@ from redundancy.core.types import (
     ReturnID,
 )
 from redundancy.model import DEFAULT_ROBOT, RobotDescription, load_robot
-from redundancy.model.ports import PortLayout, port_catalog
+from redundancy.model.ports import PortLayout
 from redundancy.rtc import (
     Component,
     InPort,
@@ -108,6 +108,8 @@ from redundancy.rtc import (
 )
 
 from .input_guard import guard_in_ports
+from .names import ComponentType
+from .ports import port_catalog
 from .staleness import StaleWatch, max_age_parameter
 
 __all__ = [
@@ -183,9 +185,7 @@ class StateLayout:
 
 def state_layout(robot: RobotDescription | None = None) -> StateLayout:
     """The layout of ``state_out`` for ``robot`` (default SmartPal5)."""
-    ports = port_catalog(robot if robot is not None else load_robot()).ports(
-        "RedundancySolutionCore"
-    )
+    ports = port_catalog(robot if robot is not None else load_robot()).ports(ComponentType.CORE)
     fields: list[tuple[str, str]] = list(STATE_HEADER)
     blocks: dict[str, slice] = {}
     for name in STATE_BLOCKS:
@@ -263,7 +263,7 @@ class ObservedCore(RedundancySolutionCore):
         return reply
 
 
-@register_component("RedundancySolutionCore")
+@register_component(ComponentType.CORE)
 class RedundancySolutionCoreComponent(Component):
     """The redundancy module as a component (see the module documentation).
 
@@ -332,7 +332,7 @@ class RedundancySolutionCoreComponent(Component):
         """Serve ``core`` (of the ``robot`` parameter's robot): layouts, guards, state layout."""
         self.core = core
         self.toRedundancy.implementation = core
-        self.layouts = port_catalog(core.robot).ports("RedundancySolutionCore")
+        self.layouts = port_catalog(core.robot).ports(ComponentType.CORE)
         guard_in_ports(self, self.layouts)
         self.state_layout = state_layout(core.robot)
         blocks = self.state_layout.blocks

@@ -1,6 +1,6 @@
 """The hand-target planner of the sample system (spec §5, ``Planner``): plays a scenario file.
 
-Ports (spec §5; layouts in :func:`~redundancy.model.ports.port_catalog` under ``"Planner"``),
+Ports (spec §5; layouts in :func:`~redundancy.components.ports.port_catalog` under ``"Planner"``),
 all :class:`~redundancy.model.ports.TimedDoubleSeq`:
 
 * in ``flag_arm_in`` — the trajectory module's synchronisation trigger: its clock [s]
@@ -44,10 +44,12 @@ from redundancy.rtc import TimedDoubleSeq
 
 from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
 from ..model import DEFAULT_ROBOT, load_robot
-from ..model.ports import PortLayout, port_catalog, validate
+from ..model.ports import PortLayout, validate
 from ..rtc import Component, Parameter, RequiredService, ServiceUnavailable, register_component
 from ..rtc.ports import OutPort
 from .input_guard import guard_in_ports
+from .names import ComponentType
+from .ports import port_catalog
 from .scenario import Scenario, load_scenario
 from .scenario_plan import TARGET_PORTS, Plan, PlannedPhase, ServiceCall, compile_plan
 from .scenario_reach import check_reach
@@ -110,7 +112,7 @@ class PhaseRecord:
     targets_now: float | None = None
 
 
-@register_component("Planner")
+@register_component(ComponentType.PLANNER)
 class Planner(Component):
     """Plays a scenario on the trajectory module's clock (see the module documentation).
 
@@ -139,7 +141,7 @@ class Planner(Component):
         self.to_redundancy: RequiredService[RedundancyConfig] = self.add_required_service(
             "toRedundancy", "RedundancyConfig"
         )
-        self._flag_layout = port_catalog().layout("Planner", "flag_arm_in")
+        self._flag_layout = port_catalog().layout(ComponentType.PLANNER, "flag_arm_in")
         guard_in_ports(self, {"flag_arm_in": self._flag_layout})
         self._outs: dict[str, OutPort[TimedDoubleSeq]] = {
             port: self.out_ports[port] for port in TARGET_PORTS

@@ -38,7 +38,9 @@ from ..core.service_forms import has_idl_axes
 from ..core.types import Mode, RedundantAxesMask, RedundantLimit, RightLeft
 from ..kinematics import Kinematics
 from ..model import RobotDescription
-from ..model.ports import PortLayout, port_catalog, pose_to_final_target, transform_to_hg_matrix
+from ..model.ports import PortLayout, pose_to_final_target, transform_to_hg_matrix
+from .names import ComponentType
+from .ports import port_catalog
 from .scenario import ARM_OF_TYPE, PhaseSpec, Reference, Scenario
 
 __all__ = ["IDL_OPERATIONS", "TARGET_PORTS", "Plan", "PlannedPhase", "ServiceCall", "compile_plan"]
@@ -66,7 +68,7 @@ TARGET_PORTS: tuple[str, ...] = (
 
 _HAND_PORT = {"right": "plan_rarm_out", "left": "plan_larm_out"}
 _ELBOW_PORT = {"right": "plan_relbow_out", "left": "plan_lelbow_out"}
-PLANNER = "Planner"
+PLANNER = ComponentType.PLANNER
 
 
 @dataclass(frozen=True)

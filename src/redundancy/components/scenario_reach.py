@@ -29,14 +29,16 @@ from ..core.types import Mode, RightLeft
 from ..ik import ik_solver
 from ..kinematics import OriginalFrame
 from ..model import RobotDescription
-from ..model.ports import port_catalog, poses_to_port
+from ..model.ports import poses_to_port
+from .names import ComponentType
+from .ports import port_catalog
 from .scenario import ARM_OF_TYPE, Scenario
 from .scenario_plan import Plan, PlannedPhase, compile_plan
 from .scenario_yaml import Problem, ScenarioError
 
 __all__ = ["PhaseReach", "check_reach", "phase_reach"]
 
-PLANNER = "Planner"
+PLANNER = ComponentType.PLANNER
 
 
 class PhaseReach:
@@ -73,7 +75,7 @@ def phase_reach(plan: Plan, robot: RobotDescription | None = None) -> list[Phase
     robot = robot if robot is not None else plan.scenario.robot
     solver = ik_solver(robot)
     catalog = port_catalog(robot)
-    layout_out = catalog.layout("RedundancySolutionCore", "xyzR_out")
+    layout_out = catalog.layout(ComponentType.CORE, "xyzR_out")
     arms = tuple(solver.kinematics.arm_names)
     q = plan.scenario.initial_q()
     results: list[PhaseReach] = []

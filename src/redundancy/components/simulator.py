@@ -53,7 +53,7 @@ import numpy.typing as npt
 
 from redundancy.kinematics.omni_drive import OmniDrive
 from redundancy.model import DEFAULT_ROBOT, RobotDescription, load_robot
-from redundancy.model.ports import PortLayout, port_catalog, validate
+from redundancy.model.ports import PortLayout, validate
 from redundancy.rtc import (
     Component,
     InPort,
@@ -67,6 +67,8 @@ from redundancy.sim.engine import Mode
 
 from .controller_model import drive_of
 from .input_guard import guard_in_ports
+from .names import ComponentType
+from .ports import port_catalog
 from .staleness import StaleWatch, max_age_parameter
 
 __all__ = ["MAX_TIMESTEP_S", "VEHICLE_LAYOUT", "SimulatorComponent", "StepHook"]
@@ -122,7 +124,7 @@ def _floats(n: int | None, what: str) -> Callable[[Any], tuple[float, ...]]:
     return convert
 
 
-@register_component("Simulator")
+@register_component(ComponentType.SIMULATOR)
 class SimulatorComponent(Component):
     """The MuJoCo simulator as a component (see the module documentation).
 
@@ -186,7 +188,9 @@ class SimulatorComponent(Component):
         self.description: RobotDescription = robot
         """The robot's description (the ``robot`` parameter's)."""
         self._loaded_for = spec
-        self._layouts: dict[str, PortLayout] = dict(port_catalog(robot).ports("Simulator"))
+        self._layouts: dict[str, PortLayout] = dict(
+            port_catalog(robot).ports(ComponentType.SIMULATOR)
+        )
         guard_in_ports(self, self._layouts)
         self.drive = drive_of(robot)
         wheels = self.drive.wheels if self.drive is not None else ()

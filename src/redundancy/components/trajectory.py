@@ -1,6 +1,6 @@
 """``TrajectoryCalculation``: quintic interpolation of the final targets of the planner (spec §5).
 
-Ports (layouts from :func:`~redundancy.model.ports.port_catalog`, component
+Ports (layouts from :func:`~redundancy.components.ports.port_catalog`, component
 ``TrajectoryCalculation``; all ``TimedDoubleSeq``):
 
 * in ``xyzR_cur_in`` (24: right then left hand, x, y, z [mm] and R row-major, frame O) and
@@ -61,7 +61,6 @@ from ..model.ports import (
     PortLayout,
     final_target_to_pose,
     from_si,
-    port_catalog,
     poses_from_port,
     poses_to_port,
     to_si,
@@ -69,13 +68,15 @@ from ..model.ports import (
 )
 from ..rtc import Component, InPort, Parameter, register_component
 from .input_guard import guard_in_ports
+from .names import ComponentType
+from .ports import port_catalog
 from .trajectory_channels import AxisGroup, TrajectoryGenerator
 
 __all__ = ["AXIS_TARGET_PORTS", "HAND_TARGET_PORTS", "TrajectoryCalculation"]
 
 FloatArray = npt.NDArray[np.float64]
 
-COMPONENT = "TrajectoryCalculation"
+COMPONENT = ComponentType.TRAJECTORY
 HAND_TARGET_PORTS = {"xyzR_R_final_in": "right", "xyzR_L_final_in": "left"}
 """Final-target port of each hand → the pose's name in the hand-pose layouts."""
 AXIS_TARGET_PORTS = ("odv_final_in", "relbow_final_in", "lelbow_final_in", "waist_final_in")

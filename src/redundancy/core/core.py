@@ -23,7 +23,7 @@ from ..model.ports import (
     RejectionKind,
     from_si,
     hg_matrix_to_transform,
-    port_catalog,
+    module_ports,
     poses_from_port,
     poses_to_port,
     transform_to_hg_matrix,
@@ -53,7 +53,6 @@ from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STA
 
 __all__ = ["CycleOutput", "RedundancySolutionCore"]
 
-CORE = "RedundancySolutionCore"
 # attribute names behind the workspace fields (see .workspace)
 BUFFER_ATTRIBUTES = (
     "_oMi", "_Jc", "_P", "control_point", "control_point_jacobian", "points", "swivel",
@@ -159,12 +158,12 @@ class RedundancySolutionCore:
         self.collision = CollisionKinematics(
             r, self.kinematics.pin, self.config.collision_influence_distance
         )  # self-collision distances at the configuration solved from
-        ports = port_catalog(r)
-        self._layout_q = ports.layout(CORE, "q_cur_in")
-        self._layout_xyzr = ports.layout(CORE, "xyzR_in")
-        self._layout_redun = ports.layout(CORE, "redun_ref_in")
-        self._layout_xyzr_out = ports.layout(CORE, "xyzR_out")
-        self._layout_redun_out = ports.layout(CORE, "redun_cur_out")
+        ports = module_ports(r)
+        self._layout_q = ports["q_cur_in"]
+        self._layout_xyzr = ports["xyzR_in"]
+        self._layout_redun = ports["redun_ref_in"]
+        self._layout_xyzr_out = ports["xyzR_out"]
+        self._layout_redun_out = ports["redun_cur_out"]
         self._to_si = r.to_si
         self._active = np.array(r.active)
         self._n = r.n_active

@@ -28,7 +28,7 @@ from ..core.service_forms import selection_from
 from ..core.types import RedundantAxesMask, RightLeft
 from ..kinematics import Kinematics, OriginalFrame
 from ..model import DEFAULT_ROBOT, RobotDescription, load_robot
-from ..model.ports import PortLayout, port_catalog, poses_from_port, validate
+from ..model.ports import PortLayout, module_ports, poses_from_port, validate
 from .kernel import descend
 
 __all__ = ["IKResult", "IKSolver", "ik_solver", "solve_ik"]
@@ -75,9 +75,9 @@ class IKSolver:
         self.kinematics = Kinematics(robot)
         self._K = self.kinematics.compiled_tables()
         self._B = self.kinematics.compiled_buffers()
-        catalog = port_catalog(robot)
-        self._layout_q: PortLayout = catalog.layout("RedundancySolutionCore", "q_cur_in")
-        self._layout_xyzr: PortLayout = catalog.layout("RedundancySolutionCore", "xyzR_in")
+        ports = module_ports(robot)
+        self._layout_q: PortLayout = ports["q_cur_in"]
+        self._layout_xyzr: PortLayout = ports["xyzR_in"]
         self._to_si = robot.to_si
         self._active = np.array(robot.active, dtype=np.int64)
         lower, upper, _ = robot.active_limits

@@ -15,7 +15,7 @@ import numpy as np
 from ..kinematics import Kinematics
 from ..kinematics.collision import CollisionKinematics
 from ..model import RobotDescription
-from ..model.ports import port_catalog, poses_to_port
+from ..model.ports import module_ports, poses_to_port
 
 __all__ = ["random_configuration", "random_targets"]
 
@@ -50,7 +50,7 @@ def random_targets(robot: RobotDescription, n: int, seed: int = 0) -> tuple[np.n
     rng = np.random.default_rng(seed)
     kin = Kinematics(robot)
     collision = CollisionKinematics(robot, kin.pin, CLEARANCE) if robot.collision.pairs else None
-    layout = port_catalog(robot).layout("RedundancySolutionCore", "xyzR_out")
+    layout = module_ports(robot)["xyzR_out"]
     qs = np.zeros((n, robot.n_slots))
     poses = np.zeros((n, len(layout)))
     for k in range(n):

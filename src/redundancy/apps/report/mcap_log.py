@@ -13,7 +13,7 @@ in-port it feeds; the channel's metadata ``readers`` names them.
 Port values: the ROS 2 message ``std_msgs/msg/Float64MultiArray``. The message's ``layout`` is
 empty; the values are the port's, in port units, in the port's order. Channel metadata
 ``fields`` lists them (``name [unit]``, comma-separated) from the port layout of
-:func:`redundancy.model.ports.port_catalog`. The ``TimedDoubleSeq`` stamp ``tm`` [s] is the
+:func:`redundancy.components.ports.port_catalog`. The ``TimedDoubleSeq`` stamp ``tm`` [s] is the
 message's ``log_time`` and ``publish_time`` [ns]. A CDR message is the 4-byte encapsulation
 header, three ``uint32`` (dimension count 0, ``data_offset`` 0, value count n), 4 bytes of
 padding and n little-endian float64: the values start at byte 20, hence::
@@ -42,7 +42,8 @@ from typing import IO, Any, Self
 
 from mcap.writer import CompressionType, Writer
 
-from redundancy.model.ports import PortCatalog, PortLayout, port_catalog
+from redundancy.components.ports import PortCatalog, port_catalog
+from redundancy.model.ports import PortLayout
 from redundancy.rtc import OutPort, System, SystemDescription
 from redundancy.rtc.dds.naming import data_topic, ros_name
 

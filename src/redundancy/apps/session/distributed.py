@@ -70,10 +70,11 @@ from redundancy.apps.session.report import (
 from redundancy.apps.session.supervision import DistributedRun
 from redundancy.components.controller import SmartPalController
 from redundancy.components.core_component import state_layout
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.components.scenario_plan import Plan, compile_plan
 from redundancy.core import CoreConfig, RedundancySolutionCore
 from redundancy.model import DEFAULT_ROBOT, load_robot
-from redundancy.model.ports import port_catalog
 from redundancy.rtc import ComponentState, ConnectorPolicy, InPort, LiveClock, SystemDescription
 from redundancy.rtc.dds import STATE_CODES, STATE_PORT, DdsOptions, DdsTransport, monitor
 
@@ -83,11 +84,11 @@ if TYPE_CHECKING:
 __all__ = ["DistributedRun", "DistributedSession"]
 
 SAMPLE_SLOTS = {
-    "Simulator": 0.0,
-    "SmartPalController": 0.4,
-    "Planner": 0.5,
-    "TrajectoryCalculation": 0.6,
-    "RedundancySolutionCore": 0.8,
+    ComponentType.SIMULATOR: 0.0,
+    ComponentType.CONTROLLER: 0.4,
+    ComponentType.PLANNER: 0.5,
+    ComponentType.TRAJECTORY: 0.6,
+    ComponentType.CORE: 0.8,
 }
 """Where in each period each process steps (a fraction of it), by component type: the file's
 execution order, with 4 ms of a 10 ms period for each hop of the measurement (simulator →
@@ -120,11 +121,11 @@ def _names_by_type(description: SystemDescription) -> dict[str, str]:
             )
         names[spec.type_name] = spec.name
     for kind in (
-        "RedundancySolutionCore",
-        "Planner",
-        "Simulator",
-        "SmartPalController",
-        "TrajectoryCalculation",
+        ComponentType.CORE,
+        ComponentType.PLANNER,
+        ComponentType.SIMULATOR,
+        ComponentType.CONTROLLER,
+        ComponentType.TRAJECTORY,
     ):
         if kind not in names:
             raise SystemMismatchError(
@@ -152,7 +153,7 @@ class DistributedSession(Report):
         self.period_s = float(description.period_s)
         self.transport = "dds"
         self.robot = load_robot(str(description.parameters.get("robot", DEFAULT_ROBOT)))
-        self.xyzr_layout = port_catalog(self.robot).layout("RedundancySolutionCore", "xyzR_out")
+        self.xyzr_layout = port_catalog(self.robot).layout(ComponentType.CORE, "xyzR_out")
         self.core_config = CoreConfig()
         self.files: list[Path] = []
         self.notes: dict[str, Any] = {}
@@ -164,10 +165,10 @@ class DistributedSession(Report):
     def _set_initial_configuration(self) -> None:
         """The scenario's initial configuration as parameters of the simulator and the
         controller (what the in-process run sets on their objects)."""
-        controller = self.configs[self.names["SmartPalController"]]
+        controller = self.configs[self.names[ComponentType.CONTROLLER]]
         gripper = float(controller.get("gripper_deg", SmartPalController.gripper_deg.default))
         q_real, pose = initial_state(self.scenario, self.robot, gripper)
-        simulator = self.configs[self.names["Simulator"]]
+        simulator = self.configs[self.names[ComponentType.SIMULATOR]]
         simulator["initial_q"] = q_real
         simulator["initial_vehicle_pose"] = list(pose)
         controller["initial_vehicle_pose"] = list(pose)
@@ -213,7 +214,7 @@ class DistributedSession(Report):
         log = self._open_log(ports)
         state_file = log_dir / f"{names['RedundancySolutionCore']}.state.json"
         state_file.unlink(missing_ok=True)  # a new run starts from the defaults
-        self.configs[names["RedundancySolutionCore"]]["state_file"] = str(state_file)
+        self.configs[names[ComponentType.CORE]]["state_file"] = str(state_file)
         launch_args: dict[str, Any] = {
             "system_file": options.system_file,
             "namespace": self.namespace,
@@ -255,7 +256,7 @@ class DistributedSession(Report):
             for info in timeline.add(values):
                 if log is not None:
                     payload = {"index": len(timeline.phases) - 1, **dataclasses.asdict(info)}
-                    log.event(names["Planner"], "phase", payload, sample.received)
+                    log.event(names[ComponentType.PLANNER], "phase", payload, sample.received)
 
         def on_phase(sample: Any) -> None:
             nonlocal phase_value
@@ -299,7 +300,7 @@ class DistributedSession(Report):
                 if failed or finished:
                     break
                 if first_cycle is None and time.perf_counter() - launched > START_TIMEOUT_S:
-                    failed = {"RedundancySolutionCore": "no cycle within the start time-out"}
+                    failed = {ComponentType.CORE: "no cycle within the start time-out"}
                     break
                 if (
                     first_cycle is not None
@@ -373,7 +374,9 @@ class DistributedSession(Report):
         # stall dropped count as time that passed)
         simulated_s = float(every[-1] - every[0]) + self.period_s if len(every) else 0.0
         stats = process_stats(log_dir, self.configs)
-        simulator_mode = str(self.configs[self.names["Simulator"]].get("mode", "high_gain"))
+        simulator_mode = str(
+            self.configs[self.names[ComponentType.SIMULATOR]].get("mode", "high_gain")
+        )
         video = self._video(recorded, timeline, data.time[0] if len(data.time) else 0.0)
         summary = self.summary(
             results,

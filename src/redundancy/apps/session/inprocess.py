@@ -198,7 +198,7 @@ class InProcessSession(Report):
         if out is None or not self.options.log:
             return None
         from redundancy.apps.report.mcap_log import McapLog
-        from redundancy.model.ports import port_catalog
+        from redundancy.components.ports import port_catalog
 
         log = McapLog(
             out / "log.mcap",

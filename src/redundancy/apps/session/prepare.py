@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from redundancy.apps.session.options import MAX_AGE_PERIODS, RunOptions, SystemMismatchError
+from redundancy.components.names import ComponentType
 
 if TYPE_CHECKING:
     from redundancy.components.scenario import Scenario
@@ -109,9 +110,9 @@ def with_overrides(
             bound = MAX_AGE_PERIODS * options.period_s
             default = float(parameters["max_age_s"].default)
             config["max_age_s"] = max(float(config.get("max_age_s", default)), bound)
-        if spec.type_name == "Planner":
+        if spec.type_name == ComponentType.PLANNER:
             config["scenario"] = str(scenario)
-        if spec.type_name == "Simulator" and options.simulator_mode is not None:
+        if spec.type_name == ComponentType.SIMULATOR and options.simulator_mode is not None:
             config["mode"] = options.simulator_mode
         components.append(dataclasses.replace(spec, config=config))
     period = options.period_s if options.period_s is not None else description.period_s

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from redundancy.apps.session.options import Echo, RunOptions
+from redundancy.components.names import ComponentType
 
 if TYPE_CHECKING:
     from redundancy.apps.report.metrics import PhaseInfo, PhaseResult, RunData
@@ -236,9 +237,9 @@ def extra_layouts(components: Sequence[Component], robot: Any = None) -> dict[st
     from redundancy.components.simulator import SimulatorComponent
 
     kinds = {
-        RedundancySolutionCoreComponent: "RedundancySolutionCore",
-        Planner: "Planner",
-        SimulatorComponent: "Simulator",
+        RedundancySolutionCoreComponent: ComponentType.CORE,
+        Planner: ComponentType.PLANNER,
+        SimulatorComponent: ComponentType.SIMULATOR,
     }
     types = {c.name: kind for c in components for cls, kind in kinds.items() if isinstance(c, cls)}
     return layouts_by_type(types, robot)
@@ -253,11 +254,11 @@ def layouts_by_type(types: Mapping[str, str], robot: Any = None) -> dict[str, An
 
     layouts: dict[str, Any] = {}
     for name, kind in types.items():
-        if kind == "RedundancySolutionCore":
+        if kind == ComponentType.CORE:
             layouts[f"{name}.state_out"] = state_layout(robot).layout
-        elif kind == "Planner":
+        elif kind == ComponentType.PLANNER:
             layouts[f"{name}.phase_out"] = PHASE_LAYOUT
-        elif kind == "Simulator":
+        elif kind == ComponentType.SIMULATOR:
             layouts[f"{name}.vehicle_out"] = VEHICLE_LAYOUT
     return layouts
 

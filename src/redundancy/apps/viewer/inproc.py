@@ -42,15 +42,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.core import RedundancySolutionCore
 from redundancy.core.types import ReturnCode, ReturnID
 from redundancy.model import RobotDescription
-from redundancy.model.ports import (
-    PortLayout,
-    port_catalog,
-    poses_from_port,
-    poses_to_port,
-)
+from redundancy.model.ports import PortLayout, poses_from_port, poses_to_port
 from redundancy.rtc import (
     Component,
     ComponentState,
@@ -83,7 +80,7 @@ __all__ = ["CoreOnlySession", "OperatorComponent", "SampleSystemSession"]
 FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
-CORE = "RedundancySolutionCore"
+CORE = ComponentType.CORE
 OPERATOR = "Viewer"
 """Name of the :class:`OperatorComponent` in the system."""
 MOTION_PERIOD_S = 8.0

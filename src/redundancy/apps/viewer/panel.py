@@ -39,9 +39,11 @@ import numpy.typing as npt
 import viser
 import viser.uplot
 
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.core.types import LimitValue, Mode, ReturnID, RightLeft
 from redundancy.model.description import SlotKind
-from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
+from redundancy.model.ports import PortLayout, poses_from_port
 
 from .geometry import matrix_to_wxyz, rpy_matrix, wxyz_to_matrix
 from .reach import Reach, check_reach
@@ -89,7 +91,7 @@ class OperatorPanel:
         self.server = server
         self.session = session
         robot = session.robot
-        ports = port_catalog(robot).ports("RedundancySolutionCore")
+        ports = port_catalog(robot).ports(ComponentType.CORE)
         self.layout_xyzr: PortLayout = ports["xyzR_in"]
         self.layout_redun: PortLayout = ports["redun_ref_in"]
         self.arms = self.layout_xyzr.pose_names

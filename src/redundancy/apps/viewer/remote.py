@@ -63,9 +63,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.core import service_forms
 from redundancy.core.types import LimitValue, ReturnCode, ReturnID
-from redundancy.model.ports import PortLayout, port_catalog
+from redundancy.model.ports import PortLayout
 from redundancy.rtc import (
     ConnectorPolicy,
     InPort,
@@ -158,7 +160,7 @@ def find_topics(description: SystemDescription) -> Topics:
 
     Raises :class:`RemoteError` when the file has no ``RedundancySolutionCore``."""
     names = _names_by_type(description)
-    core = names.get("RedundancySolutionCore")
+    core = names.get(ComponentType.CORE)
     if core is None:
         raise RemoteError(
             f"system {description.name!r} ({description.file}) has no RedundancySolutionCore "
@@ -172,11 +174,11 @@ def find_topics(description: SystemDescription) -> Topics:
     virtual = _feeding(description, f"{core}.q_cur_in")
     controller = virtual.partition(".")[0] if virtual is not None else None
     real = _feeding(description, f"{controller}.q_cur_in") if controller is not None else None
-    simulator = names.get("Simulator")
+    simulator = names.get(ComponentType.SIMULATOR)
     if real is None and simulator is not None:
         real = f"{simulator}.q_cur_out"
     vehicle_owner = real.partition(".")[0] if real is not None else simulator
-    planner = names.get("Planner")
+    planner = names.get(ComponentType.PLANNER)
     return Topics(
         core=core,
         service=service,
@@ -268,7 +270,7 @@ class RemoteSystemSession(ViewerSession):
         self.topics = find_topics(self.description)
         self.period_s = float(self.description.period_s)
         self._phases = _ScenarioPhases(scenario, self.robot)
-        ports = port_catalog(self.robot).ports("RedundancySolutionCore")
+        ports = port_catalog(self.robot).ports(ComponentType.CORE)
         self._layout_xyzr: PortLayout = ports["xyzR_in"]
         self._state_layout = state_layout(self.robot)
         self._stale_bits = dict(STALE_BITS)

@@ -45,9 +45,10 @@ import numpy as np
 import numpy.typing as npt
 
 from redundancy.apps.report.mcap_log import decode_string, decode_values
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.core.types import ReturnID
 from redundancy.model import RobotDescription, load_robot
-from redundancy.model.ports import port_catalog
 
 from .geometry import planar_transform
 from .session import HISTORY_S, Snapshot, ViewerSession, hand_errors
@@ -219,7 +220,7 @@ class ReplaySession(ViewerSession):
         self._position = rec.start_s
         self._anchor: float | None = None  # wall clock when playing started, None when paused
         self._playing_at_start = playing
-        ports = port_catalog(self.robot).ports("RedundancySolutionCore")
+        ports = port_catalog(self.robot).ports(ComponentType.CORE)
         self._layout_xyzr = ports["xyzR_out"]
         self._layout_redun = ports["redun_cur_out"]
         r = self.robot

@@ -31,11 +31,13 @@ import numpy as np
 import numpy.typing as npt
 import viser
 
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.kinematics import Kinematics
 from redundancy.kinematics.collision import CollisionKinematics
 from redundancy.model import RobotDescription
 from redundancy.model.meshes import MeshError, load_mesh
-from redundancy.model.ports import PortLayout, port_catalog, poses_from_port
+from redundancy.model.ports import PortLayout, poses_from_port
 
 from .geometry import RobotPoser, matrix_to_wxyz, planar_transform
 from .session import Snapshot
@@ -66,7 +68,7 @@ class RobotScene:
         self.robot = robot
         self.poser = RobotPoser(robot)
         self.kinematics = Kinematics(robot)
-        self.layout: PortLayout = port_catalog(robot).layout("RedundancySolutionCore", "xyzR_out")
+        self.layout: PortLayout = port_catalog(robot).layout(ComponentType.CORE, "xyzR_out")
         self.arms: tuple[str, ...] = self.layout.pose_names
         scene = server.scene
         scene.set_up_direction("+z")

@@ -2,9 +2,9 @@
 
 * :class:`Stamped` — what a port value with a time stamp is (the framework's
   :class:`~redundancy.rtc.TimedDoubleSeq`: time stamp [s] + doubles).
-* :class:`PortLayout` — names, order and units of a port's values; :func:`port_catalog` gives
-  the layouts of every port of the specification by ``(component, port)``, built from a robot
-  description.
+* :class:`PortLayout` — names, order and units of a port's values; :mod:`.blocks` builds them
+  from a robot description, :func:`module_ports` gives the redundancy module's own (spec §2;
+  the sample system's other components are :mod:`redundancy.components.ports`).
 * :func:`to_si` / :func:`from_si` and the pose helpers (:func:`xyzr_to_transforms`, …,
   :func:`hg_matrix_to_transform`) — port units (mm, degree, row-major rotations) ↔ SI (m, rad,
   4×4 transforms).
@@ -12,7 +12,6 @@
 """
 
 from ..units import Unit
-from .catalog import Component, PortCatalog, build_port_catalog, port_catalog
 from .conversions import (
     final_target_to_pose,
     from_si,
@@ -26,6 +25,7 @@ from .conversions import (
     xyzr_to_transforms,
 )
 from .layout import Direction, PortLayout, PoseBlock
+from .module import MODULE_NAME, module_ports
 from .stamped import Stamped
 from .validation import (
     ROTATION_TOLERANCE,
@@ -36,21 +36,19 @@ from .validation import (
 )
 
 __all__ = [
+    "MODULE_NAME",
     "ROTATION_TOLERANCE",
-    "Component",
     "Direction",
-    "PortCatalog",
     "PortLayout",
     "PoseBlock",
     "Rejection",
     "RejectionKind",
     "Stamped",
     "Unit",
-    "build_port_catalog",
     "final_target_to_pose",
     "from_si",
     "hg_matrix_to_transform",
-    "port_catalog",
+    "module_ports",
     "pose_to_final_target",
     "poses_from_port",
     "poses_to_port",

@@ -1,6 +1,6 @@
 """``PortLayout``: the names, order and units of the values of one data port.
 
-A layout is built once (see :mod:`redundancy.model.ports.catalog`) and precomputes what the
+A layout is built once (see :mod:`redundancy.model.ports.blocks`) and precomputes what the
 control cycle needs: the scale vectors port units → SI and back, and the index arrays of the
 poses (position + row-major rotation) it contains. Nothing outside the model layer indexes a
 port by number: it asks ``layout.index("waist_ry")``.
