@@ -8,9 +8,17 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import TypeVar
 
-__all__ = ["dds_domain", "fraction", "positive_float", "tcp_port"]
+__all__ = [
+    "add_robot_option",
+    "add_system_option",
+    "dds_domain",
+    "fraction",
+    "positive_float",
+    "tcp_port",
+]
 
 N = TypeVar("N", int, float)
 
@@ -45,3 +53,25 @@ def dds_domain(text: str) -> int:
 def tcp_port(text: str) -> int:
     """A TCP port number, 0..65535 (0: any free port)."""
     return _checked(text, int, lambda v: 0 <= v <= 65535, "a port is 0..65535")
+
+
+def add_robot_option(parser: argparse.ArgumentParser, default: str | None, tail: str) -> None:
+    """``--robot NAME|FILE``: a shipped robot or a robot file; ``tail`` ends the help text
+    (what the default is, what the robot changes)."""
+    parser.add_argument(
+        "--robot",
+        default=default,
+        metavar="NAME|FILE",
+        help=f"a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file ({tail})",
+    )
+
+
+def add_system_option(parser: argparse.ArgumentParser, default: Path) -> None:
+    """``--system FILE``: the system file (default: the bundled ``sample_system.yaml``)."""
+    parser.add_argument(
+        "--system",
+        type=Path,
+        default=default,
+        metavar="FILE",
+        help="system file (default: the bundled sample_system.yaml)",
+    )

@@ -37,7 +37,13 @@ from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING, Any
 
-from redundancy.apps.arguments import dds_domain, fraction, positive_float
+from redundancy.apps.arguments import (
+    add_robot_option,
+    add_system_option,
+    dds_domain,
+    fraction,
+    positive_float,
+)
 
 if TYPE_CHECKING:
     from redundancy.rtc import (
@@ -94,19 +100,9 @@ PARENT_CHECK_S = 0.5
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy component``."""
     parser.add_argument("name", metavar="NAME", help="the component (its name in the file)")
-    parser.add_argument(
-        "--system",
-        type=Path,
-        default=SYSTEM_FILE,
-        metavar="FILE",
-        help="system file (default: the bundled sample_system.yaml)",
-    )
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="NAME|FILE",
-        help="the system file's robot parameter: a shipped name or a robot file (default: "
-        "the file's, smartpal5)",
+    add_system_option(parser, SYSTEM_FILE)
+    add_robot_option(
+        parser, None, "the system file's robot parameter; default: the file's, smartpal5"
     )
     parser.add_argument(
         "--transport",

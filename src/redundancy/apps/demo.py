@@ -28,7 +28,7 @@ import time
 from fractions import Fraction
 from typing import TYPE_CHECKING, Protocol, TextIO
 
-from redundancy.apps.arguments import positive_float
+from redundancy.apps.arguments import add_robot_option, positive_float
 
 if TYPE_CHECKING:
     import numpy as np
@@ -62,13 +62,7 @@ class Writer(Protocol):
 
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy demo``."""
-    parser.add_argument(
-        "--robot",
-        default="smartpal5",
-        metavar="NAME|FILE",
-        help="a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file "
-        "(default: smartpal5)",
-    )
+    add_robot_option(parser, "smartpal5", "default: smartpal5")
     parser.add_argument(
         "--duration",
         type=positive_float,

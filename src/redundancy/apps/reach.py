@@ -15,6 +15,8 @@ import argparse
 import sys
 import time
 
+from redundancy.apps.arguments import add_robot_option
+
 __all__ = ["DESCRIPTION", "HELP", "NAME", "configure", "run"]
 
 NAME = "reach"
@@ -32,12 +34,7 @@ LOOP_GOAL, IK_GOAL, CYCLES_GOAL = 0.99, 0.999, 20.0
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="NAME|FILE",
-        help="a shipped robot or a robot file (default: every shipped robot)",
-    )
+    add_robot_option(parser, None, "default: every shipped robot")
     parser.add_argument(
         "--n", type=int, default=100, help="closed-loop targets (solve_ik: 10·N; default 100)"
     )

@@ -36,7 +36,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from redundancy.apps.arguments import positive_float
+from redundancy.apps.arguments import add_robot_option, add_system_option, positive_float
 from redundancy.apps.component import jitter_model  # stdlib-only at import, as this module
 from redundancy.apps.session.options import DEFAULT_RT_PRIORITY, SYSTEM_FILE, RunOptions
 
@@ -76,13 +76,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", required=True, type=Path, metavar="DIR", help="output folder (created)"
     )
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="NAME|FILE",
-        help="the robot: a shipped name (smartpal5, tiago_dual, pr2, tiago_pro) or a robot "
-        "file (default: the system file's, smartpal5); on another robot than SmartPal5 the "
-        "bundled scenario names are the scenario generated for it",
+    add_robot_option(
+        parser,
+        None,
+        "default: the system file's, smartpal5; on another robot than SmartPal5 the bundled "
+        "scenario names are the scenario generated for it",
     )
     parser.add_argument("--no-video", action="store_true", help="do not render video.mp4")
     parser.add_argument(
@@ -106,13 +104,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="the simulator's mode (default: the system file's, high_gain)",
     )
-    parser.add_argument(
-        "--system",
-        type=Path,
-        default=SYSTEM_FILE,
-        metavar="FILE",
-        help="system file (default: the bundled sample_system.yaml)",
-    )
+    add_system_option(parser, SYSTEM_FILE)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
         "--distributed",

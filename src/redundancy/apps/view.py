@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from redundancy.apps.arguments import positive_float, tcp_port
+from redundancy.apps.arguments import add_robot_option, positive_float, tcp_port
 
 if TYPE_CHECKING:
     from redundancy.apps.viewer import ViewerSession
@@ -65,11 +65,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="SCENARIO",
         help="bundled scenario (default, short) or a scenario file (default: default)",
     )
-    parser.add_argument(
-        "--robot", default=None, metavar="NAME|FILE",
-        help="a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file "
-        "(default: smartpal5)",
-    )  # fmt: skip
+    add_robot_option(parser, None, "default: smartpal5")
     parser.add_argument(
         "--port", type=tcp_port, default=8080, metavar="N",
         help="TCP port of the page (default: 8080; the next free one if taken; 0: any free)",

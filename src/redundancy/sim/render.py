@@ -20,13 +20,13 @@ import math
 import os
 from collections.abc import Callable
 from pathlib import Path
-from types import TracebackType
-from typing import Any, Self
+from typing import Any
 
 import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from redundancy._closing import Closing
 from redundancy.sim.engine import Simulator
 from redundancy.sim.mjcf import TRACKING_CAMERA
 
@@ -55,7 +55,7 @@ def gl_status() -> tuple[bool, str]:
     return True, f"MUJOCO_GL={backend}: ok"
 
 
-class SimRenderer:
+class SimRenderer(Closing):
     """Renders a :class:`Simulator` offscreen from one of its cameras.
 
     Args:
@@ -118,19 +118,8 @@ class SimRenderer:
         """Free the OpenGL context."""
         self._renderer.close()
 
-    def __enter__(self) -> Self:
-        return self
 
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
-
-
-class VideoWriter:
+class VideoWriter(Closing):
     """Writes RGB frames to an MP4 file (H.264, yuv420p) at a fixed frame rate.
 
     Frame k stands for simulated time k / fps (k = 0, 1, …). :meth:`offer` subsamples the
@@ -195,14 +184,3 @@ class VideoWriter:
     def close(self) -> None:
         """Finish the file."""
         self._writer.close()
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

@@ -37,11 +37,11 @@ import json
 import struct
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from types import TracebackType
-from typing import IO, Any, Self
+from typing import IO, Any
 
 from mcap.writer import CompressionType, Writer
 
+from redundancy._closing import Closing
 from redundancy.components.ports import PortCatalog, port_catalog
 from redundancy.model.ports import PortLayout
 from redundancy.rtc import OutPort, System, SystemDescription
@@ -154,7 +154,7 @@ class _Channel:
         self.seen = port.write_count if port is not None else 0
 
 
-class McapLog:
+class McapLog(Closing):
     """Writes a system's port values to an MCAP file; call it after every step.
 
     Args:
@@ -329,17 +329,6 @@ class McapLog:
             self._closed = True
             self._writer.finish()  # type: ignore[no-untyped-call]
             self._stream.close()
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
 
 def _readers(system: System) -> dict[str, list[str]]:

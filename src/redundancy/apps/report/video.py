@@ -15,12 +15,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from types import TracebackType
-from typing import Self
 
 import numpy as np
 import numpy.typing as npt
 
+from redundancy._closing import Closing
 from redundancy.sim import Simulator
 from redundancy.sim.render import Image, SimRenderer, VideoWriter, gl_status
 
@@ -46,7 +45,7 @@ class VideoSettings:
         return f"{self.width}×{self.height} px, {self.fps:g} fps, {shadows}"
 
 
-class RunVideo:
+class RunVideo(Closing):
     """Renders ``engine`` into ``path`` (see :func:`open_video`); call it with ``now`` [s].
 
     ``caption`` (optional) gives the text drawn on each frame (time, phase …)."""
@@ -106,17 +105,6 @@ class RunVideo:
             self._writer.close()
         finally:
             self._renderer.close()
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
 
 def open_video(

@@ -496,11 +496,7 @@ class DistributedSession(Report):
             self.description,
             catalog=port_catalog(self.robot),
             metadata={
-                "robot": self.robot.name,
-                "robot_file": str(self.robot.source),
-                "scenario": str(self.scenario.file),
-                "control_period_s": repr(self.period_s),
-                "transport": self.transport,
+                **self.log_metadata(),
                 "namespace": self.namespace,
                 "stamps": "arrival time at the observer, seconds since the launch",
             },

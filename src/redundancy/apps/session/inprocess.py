@@ -203,13 +203,7 @@ class InProcessSession(Report):
         log = McapLog(
             out / "log.mcap",
             self.system,
-            metadata={
-                "robot": self.robot.name,
-                "robot_file": str(self.robot.source),
-                "scenario": str(self.scenario.file),
-                "control_period_s": repr(self.period_s),
-                "transport": self.transport,
-            },
+            metadata=self.log_metadata(),
             catalog=port_catalog(self.robot),
             layouts=extra_layouts(self.system.components, self.robot),
         )

@@ -152,6 +152,17 @@ class Report:
         summary["wall_total_s"] = round(time.perf_counter() - self.wall_start, 3)
         write_summary(out / "summary.json", summary)
 
+    def log_metadata(self) -> dict[str, str]:
+        """The metadata every session writes into ``log.mcap``: the robot, its file, the
+        scenario file, the control period [s] and the transport."""
+        return {
+            "robot": self.robot.name,
+            "robot_file": str(self.robot.source),
+            "scenario": str(self.scenario.file),
+            "control_period_s": repr(self.period_s),
+            "transport": self.transport,
+        }
+
     def video_settings(self) -> Any:
         from redundancy.apps.report.video import VideoSettings
 

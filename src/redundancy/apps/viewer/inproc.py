@@ -32,6 +32,7 @@ overrides work as above.
 
 from __future__ import annotations
 
+import abc
 import logging
 import math
 import threading
@@ -245,7 +246,38 @@ class _Built:
     lag_s: float = 0.0  # how far the scenario's clock is behind the system's
 
 
-class SampleSystemSession(ViewerSession):
+class _SteppedSession(ViewerSession):
+    """A live in-process session stepped by a :class:`~.session.RealTimeStepper`: subclasses
+    set ``_lock``, ``_stepper`` and ``_playing_at_start`` and implement ``_step``."""
+
+    _lock: threading.RLock
+    _stepper: RealTimeStepper
+    _playing_at_start: bool
+
+    @abc.abstractmethod
+    def _step(self) -> None:
+        """One step (called with ``_lock`` held)."""
+
+    def step(self, n: int = 1) -> None:
+        """Run ``n`` steps now (tests and scripts; safe while the background thread runs)."""
+        for _ in range(n):
+            with self._lock:
+                self._step()
+
+    def start(self) -> None:
+        self._stepper.start(self._playing_at_start)
+
+    def close(self) -> None:
+        self._stepper.stop()
+
+    def play(self) -> None:
+        self._stepper.play()
+
+    def pause(self) -> None:
+        self._stepper.pause()
+
+
+class SampleSystemSession(_SteppedSession):
     """The sample system of ``redundancy run``, in this process, stepped in real time.
 
     Args:
@@ -369,17 +401,8 @@ class SampleSystemSession(ViewerSession):
             ),
         )
 
-    def step(self, n: int = 1) -> None:
-        """Run ``n`` steps now (tests and scripts; safe while the background thread runs)."""
-        for _ in range(n):
-            with self._lock:
-                self._step()
-
-    def start(self) -> None:
-        self._stepper.start(self._playing_at_start)
-
     def close(self) -> None:
-        self._stepper.stop()
+        super().close()
         with self._lock:
             self._deactivate(self._built)
 
@@ -389,12 +412,6 @@ class SampleSystemSession(ViewerSession):
             built.context.deactivate()
         except Exception:  # a component failing on the way out must not stop the viewer
             logger.exception("viewer: deactivating the system failed")
-
-    def play(self) -> None:
-        self._stepper.play()
-
-    def pause(self) -> None:
-        self._stepper.pause()
 
     def restart(self) -> None:
         with self._lock:
@@ -514,7 +531,7 @@ class SampleSystemSession(ViewerSession):
             self._built.operator.overrides.set_axes(values, self._current_axes())
 
 
-class CoreOnlySession(ViewerSession):
+class CoreOnlySession(_SteppedSession):
     """The core alone in the closed loop ``q_ref_out`` → ``q_cur_in`` (module documentation).
 
     Args:
@@ -590,24 +607,6 @@ class CoreOnlySession(ViewerSession):
             self._q = np.array(out.q_ref_out)
         self._history.append(now, hand_errors(self._layout_xyzr, x_in, out.xyzR_out))
         self._t += self.period_s
-
-    def step(self, n: int = 1) -> None:
-        """Run ``n`` steps now (tests and scripts)."""
-        for _ in range(n):
-            with self._lock:
-                self._step()
-
-    def start(self) -> None:
-        self._stepper.start(self._playing_at_start)
-
-    def close(self) -> None:
-        self._stepper.stop()
-
-    def play(self) -> None:
-        self._stepper.play()
-
-    def pause(self) -> None:
-        self._stepper.pause()
 
     def restart(self) -> None:
         with self._lock:
