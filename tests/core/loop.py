@@ -10,9 +10,14 @@ import numpy as np
 import pinocchio as pin
 
 import redundancy as rd
+from redundancy.components.quintic import quintic_blend
 from redundancy.model import SlotKind
 
 DT = 0.01
+
+
+quintic = quintic_blend
+"""The quintic time law the loops' targets follow (the trajectory module's)."""
 
 
 def comfortable_pose(core: rd.RedundancySolutionCore) -> np.ndarray:

@@ -24,6 +24,7 @@ import pytest
 from redundancy.apps.viewer import SampleSystemSession, Viewer
 from redundancy.apps.viewer.geometry import wxyz_to_matrix
 from redundancy.core.types import Mode, RightLeft
+from tests.waiting import wait_until
 
 from .browser import (
     PAGE_JS,
@@ -34,7 +35,6 @@ from .browser import (
     open_page,
     readout,
     requires_chromium,
-    wait_until,
 )
 
 ARTIFACT = Path(__file__).resolve().parents[2] / "runs" / "test-artifacts" / "viewer.png"

@@ -9,8 +9,9 @@ from typing import Any
 import pytest
 
 from redundancy.apps.viewer import ReplaySession, Viewer
+from tests.waiting import wait_until
 
-from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium, wait_until
+from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium
 from .test_sessions import write_log
 
 pytestmark = requires_chromium

@@ -15,6 +15,7 @@ import pytest
 
 from redundancy.apps.viewer import CoreOnlySession, Viewer
 from redundancy.model import load_robot
+from tests.waiting import wait_until
 
 from .browser import (
     PAGE_JS,
@@ -24,7 +25,6 @@ from .browser import (
     open_page,
     readout,
     requires_chromium,
-    wait_until,
 )
 
 ARTIFACT = Path(__file__).resolve().parents[2] / "runs" / "test-artifacts" / "viewer-tiago_dual.png"

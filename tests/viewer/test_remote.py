@@ -28,9 +28,10 @@ from redundancy.components.scenario import load_scenario
 from redundancy.core.types import Mode, RightLeft
 from redundancy.model import load_robot
 from redundancy.rtc import read_system_file
+from tests.waiting import wait_until
 
 from ..dds.helpers import LOADED_S
-from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium, wait_until
+from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium
 
 DOMAIN = 150 + (os.getpid() + 40) % 80
 """A DDS domain of this test session (not ROS 2's default 0)."""
