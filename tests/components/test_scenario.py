@@ -17,7 +17,6 @@ from redundancy.components.ports import port_catalog
 from redundancy.components.quintic import quintic_blend
 from redundancy.components.scenario import (
     ROTATION_INPUT_TOLERANCE,
-    Reference,
     Scenario,
     ScenarioError,
     bundled_scenarios,
@@ -26,6 +25,7 @@ from redundancy.components.scenario import (
     parse_scenario,
     rpy_to_matrix,
 )
+from redundancy.components.scenario_model import Reference
 from redundancy.components.scenario_plan import PlannedPhase, compile_plan
 from redundancy.components.scenario_schema import schema
 from redundancy.kinematics import Kinematics

@@ -19,7 +19,7 @@ each.
 :func:`compile_plan` (module :mod:`.scenario_plan`) turns a checked scenario into the timeline of
 service calls and port values the Planner component writes.
 
-Modules: this one reads files; :mod:`.scenario_model` holds the checked data (re-exported here),
+Modules: this one reads files; :mod:`.scenario_model` holds the checked data,
 :mod:`.scenario_check` the rules beyond the schema, :mod:`.scenario_schema` the schema,
 :mod:`.scenario_yaml` located YAML and the error type.
 """
@@ -34,42 +34,22 @@ import numpy.typing as npt
 
 from ..model import RobotDescription, load_robot
 from .scenario_check import ScenarioBuilder
-from .scenario_model import (
-    ARM_OF_TYPE,
-    FUNCTION_MODE,
-    ROTATION_INPUT_TOLERANCE,
-    AxisTarget,
-    HandTarget,
-    OffsetSpec,
-    PhaseSpec,
-    Reference,
-    Scenario,
-    VehicleTarget,
-    rpy_to_matrix,
-)
+from .scenario_model import ROTATION_INPUT_TOLERANCE, Scenario, rpy_to_matrix
 from .scenario_schema import path_text, schema_problems
 from .scenario_yaml import Problem, ScenarioError, iter_numbers, read_located
 
 __all__ = [
-    "ARM_OF_TYPE",
-    "FUNCTION_MODE",
     "ROTATION_INPUT_TOLERANCE",
     "SCENARIO_DIR",
-    "AxisTarget",
-    "HandTarget",
-    "OffsetSpec",
-    "PhaseSpec",
-    "Reference",
     "Scenario",
     "ScenarioError",
-    "VehicleTarget",
     "bundled_scenarios",
     "initial_configuration",
     "load_scenario",
     "parse_scenario",
     "rpy_to_matrix",
     "scenario_path",
-]
+]  # the scenario's data types: .scenario_model
 
 SCENARIO_DIR = Path(__file__).parent / "data" / "scenarios"
 """Where the bundled scenarios (``default.yaml``, ``short.yaml``) and the schema live."""

@@ -41,7 +41,7 @@ from ..model import RobotDescription
 from ..model.ports import PortLayout, pose_to_final_target, transform_to_hg_matrix
 from .names import ComponentType
 from .ports import port_catalog
-from .scenario import ARM_OF_TYPE, PhaseSpec, Reference, Scenario
+from .scenario_model import ARM_OF_TYPE, PhaseSpec, Reference, Scenario
 
 __all__ = ["IDL_OPERATIONS", "TARGET_PORTS", "Plan", "PlannedPhase", "ServiceCall", "compile_plan"]
 

@@ -32,7 +32,7 @@ from ..model import RobotDescription
 from ..model.ports import poses_to_port
 from .names import ComponentType
 from .ports import port_catalog
-from .scenario import ARM_OF_TYPE, Scenario
+from .scenario_model import ARM_OF_TYPE, Scenario
 from .scenario_plan import Plan, PlannedPhase, compile_plan
 from .scenario_yaml import Problem, ScenarioError
 
