@@ -28,6 +28,7 @@ from redundancy.rtc.registry import ComponentRegistry, default_registry
 from redundancy.rtc.service import ProvidedService, RequiredService
 from redundancy.rtc.system_file import (
     DEFAULT_PERIOD_S,
+    ComponentSpec,
     ContextKind,
     SystemDescription,
     read_system_file,
@@ -229,7 +230,7 @@ class System:
         """Build, connect and initialize the system a parsed system file describes."""
         registry = registry if registry is not None else default_registry
         clock = Clock()
-        with _at(description.transport_location):
+        with at_location(description.transport_location):
             transport = make_transport(description.transport, clock)
         system = cls(
             description.name,
@@ -239,38 +240,24 @@ class System:
             context=description.context,
         )
         for spec in description.components:
-            if spec.type_name not in registry:
-                raise SystemFileError(_unknown(registry, spec.type_name), spec.type_location)
-            component_type = registry.get(spec.type_name)
-            try:
-                component = component_type(spec.name)
-            except Exception as error:
-                raise SystemFileError(
-                    f"cannot create component {spec.name!r} of type {spec.type_name!r}: "
-                    f"{type(error).__name__}: {error}",
-                    spec.location,
-                ) from error
-            for parameter, value in spec.config.items():
-                with _at(spec.config_locations.get(parameter, spec.location)):
-                    component.configure({parameter: value})
-            system.add(component)
+            system.add(create_component(spec, registry))
         for connection in description.data_connections:
-            with _at(connection.source.location):
+            with at_location(connection.source.location):
                 source = system.out_port(str(connection.source), "'from'")
             targets = []
             for ref in connection.targets:
-                with _at(ref.location):
+                with at_location(ref.location):
                     target = system.in_port(str(ref), "'to'")
                     check_link(source, target)
                 targets.append(target)
-            with _at(connection.location):
+            with at_location(connection.location):
                 system.connectors.append(connect(source, targets, connection.policy, transport))
         for service in description.service_connections:
-            with _at(service.consumer.location):
+            with at_location(service.consumer.location):
                 consumer = system.required_service(str(service.consumer), "'consumer'")
-            with _at(service.provider.location):
+            with at_location(service.provider.location):
                 provider = system.provided_service(str(service.provider), "'provider'")
-            with _at(service.location):
+            with at_location(service.location):
                 connect_service(consumer, provider, transport)
         system.set_order(description.order)
         locations = {spec.name: spec.location for spec in description.components}
@@ -286,13 +273,34 @@ class System:
         return system
 
 
-def _unknown(registry: ComponentRegistry, type_name: str) -> str:
-    known = ", ".join(registry.names()) or "none registered"
-    return f"unknown component type {type_name!r}: expected one of {known}"
+def create_component(spec: ComponentSpec, registry: ComponentRegistry) -> Component:
+    """The component of a system file's entry: its registered type created under its name and
+    configured with its parameters, one at a time (a bad one is reported at its line).
+
+    Raises :class:`SystemFileError` (with the entry's location) for an unknown type, a
+    constructor that fails or a refused parameter."""
+    if spec.type_name not in registry:
+        known = ", ".join(registry.names()) or "none registered"
+        raise SystemFileError(
+            f"unknown component type {spec.type_name!r}: expected one of {known}",
+            spec.type_location,
+        )
+    try:
+        component = registry.get(spec.type_name)(spec.name)
+    except Exception as error:
+        raise SystemFileError(
+            f"cannot create component {spec.name!r} of type {spec.type_name!r}: "
+            f"{type(error).__name__}: {error}",
+            spec.location,
+        ) from error
+    for parameter, value in spec.config.items():
+        with at_location(spec.config_locations.get(parameter, spec.location)):
+            component.configure({parameter: value})
+    return component
 
 
 @contextmanager
-def _at(location: SourceLocation | None) -> Iterator[None]:
+def at_location(location: SourceLocation | None) -> Iterator[None]:
     """Turn a wiring or parameter error into a :class:`SystemFileError` at ``location``."""
     try:
         yield

@@ -17,13 +17,12 @@ carried by DDS. :func:`monitor` subscribes to every out-port of a system file, f
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 from redundancy.rtc.component import Component, ComponentState
 from redundancy.rtc.dds.transport import DdsTransport
-from redundancy.rtc.errors import ParameterError, SourceLocation, SystemFileError, WiringError
+from redundancy.rtc.errors import SourceLocation, SystemFileError, WiringError
 from redundancy.rtc.execution import (
     RealTimeExecutionContext,
     SteppedExecutionContext,
@@ -31,7 +30,7 @@ from redundancy.rtc.execution import (
 from redundancy.rtc.ports import NEWEST, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.registry import ComponentRegistry, default_registry
 from redundancy.rtc.service import ProvidedService, RequiredService
-from redundancy.rtc.system import System
+from redundancy.rtc.system import System, at_location, create_component
 from redundancy.rtc.system_file import ContextKind, SystemDescription
 from redundancy.rtc.timed import TimedDoubleSeq
 from redundancy.rtc.transport import connect, connect_service
@@ -56,14 +55,6 @@ STATE_CODES: dict[ComponentState, float] = {
     ComponentState.ACTIVE: 2.0,
     ComponentState.ERROR: 3.0,
 }
-
-
-@contextmanager
-def _at(location: SourceLocation | None) -> Iterator[None]:
-    try:
-        yield
-    except (WiringError, ParameterError) as error:
-        raise SystemFileError(str(error), location) from None
 
 
 def build_node(
@@ -104,25 +95,9 @@ def build_node(
         )
     if not transport.hosts(name):
         raise WiringError(f"{transport!r} does not host {name!r}")
-    if spec.type_name not in registry:
-        known = ", ".join(registry.names()) or "none registered"
-        raise SystemFileError(
-            f"unknown component type {spec.type_name!r}: expected one of {known}",
-            spec.type_location,
-        )
-    try:
-        component = registry.get(spec.type_name)(spec.name)
-    except Exception as error:
-        raise SystemFileError(
-            f"cannot create component {spec.name!r} of type {spec.type_name!r}: "
-            f"{type(error).__name__}: {error}",
-            spec.location,
-        ) from error
-    for parameter, value in spec.config.items():
-        with _at(spec.config_locations.get(parameter, spec.location)):
-            component.configure({parameter: value})
+    component = create_component(spec, registry)
     if config:
-        with _at(spec.location):
+        with at_location(spec.location):
             component.configure(dict(config))
     system = System(
         description.name,
@@ -156,25 +131,25 @@ def _wire_data(
     for connection in description.data_connections:
         local_targets = [ref for ref in connection.targets if ref.component == name]
         if connection.source.component == name:
-            with _at(connection.source.location):
+            with at_location(connection.source.location):
                 source = system.out_port(str(connection.source), "'from'")
             targets: list[InPort[Any]] = []
             for ref in connection.targets:
                 if ref.component == name:
-                    with _at(ref.location):
+                    with at_location(ref.location):
                         targets.append(system.in_port(str(ref), "'to'"))
                 else:
                     targets.append(InPort(ref.port, source.value_type, ref.component))
         elif local_targets:
             targets = []
             for ref in local_targets:
-                with _at(ref.location):
+                with at_location(ref.location):
                     targets.append(system.in_port(str(ref), "'to'"))
             remote = connection.source
             source = OutPort(remote.port, targets[0].value_type, remote.component)
         else:
             continue
-        with _at(connection.location):
+        with at_location(connection.location):
             system.connectors.append(connect(source, targets, connection.policy, transport))
 
 
@@ -184,20 +159,20 @@ def _wire_services(
     name = component.name
     for service in description.service_connections:
         if service.consumer.component == name:
-            with _at(service.consumer.location):
+            with at_location(service.consumer.location):
                 consumer = system.required_service(str(service.consumer), "'consumer'")
             remote = service.provider
             provider: ProvidedService[Any] = ProvidedService(
                 remote.port, consumer.interface, None, remote.component
             )
         elif service.provider.component == name:
-            with _at(service.provider.location):
+            with at_location(service.provider.location):
                 provider = system.provided_service(str(service.provider), "'provider'")
             remote = service.consumer
             consumer = RequiredService(remote.port, provider.interface, remote.component)
         else:
             continue
-        with _at(service.location):
+        with at_location(service.location):
             connect_service(consumer, provider, transport)
 
 
