@@ -13,9 +13,10 @@ import pinocchio as pin
 import pytest
 
 import redundancy as rd
+from redundancy.components.ports import port_catalog
+from redundancy.components.quintic import quintic_blend
 from redundancy.components.scenario import (
     ROTATION_INPUT_TOLERANCE,
-    Reference,
     Scenario,
     ScenarioError,
     bundled_scenarios,
@@ -24,10 +25,11 @@ from redundancy.components.scenario import (
     parse_scenario,
     rpy_to_matrix,
 )
+from redundancy.components.scenario_model import Reference
 from redundancy.components.scenario_plan import PlannedPhase, compile_plan
 from redundancy.components.scenario_schema import schema
 from redundancy.kinematics import Kinematics
-from redundancy.model.ports import final_target_to_pose, port_catalog
+from redundancy.model.ports import final_target_to_pose
 
 DATA = Path(__file__).parent / "data"
 RIGHT, LEFT, DUAL = rd.RightLeft.RIGHT, rd.RightLeft.LEFT, rd.RightLeft.DUAL
@@ -436,8 +438,7 @@ class References:
 
     @staticmethod
     def _s(t: float, t0: float, duration: float) -> float:
-        s = min(1.0, max(0.0, (t - t0) / duration))
-        return s * s * s * (10 - 15 * s + 6 * s * s)
+        return quintic_blend((t - t0) / duration)
 
     def retarget(self, phase: PlannedPhase, t: float) -> None:
         self.sample(t)

@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from redundancy.apps import distributed
-from redundancy.apps.run import SYSTEM_FILE, initial_state
+from redundancy.apps.session import SYSTEM_FILE
+from redundancy.apps.session.prepare import initial_state
 from redundancy.apps.viewer import RemoteSystemSession, Viewer
 from redundancy.apps.viewer.remote import TELEOPERATION_NOTE, find_topics
 from redundancy.components.controller import SmartPalController
@@ -27,9 +28,10 @@ from redundancy.components.scenario import load_scenario
 from redundancy.core.types import Mode, RightLeft
 from redundancy.model import load_robot
 from redundancy.rtc import read_system_file
+from tests.waiting import wait_until
 
 from ..dds.helpers import LOADED_S
-from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium, wait_until
+from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium
 
 DOMAIN = 150 + (os.getpid() + 40) % 80
 """A DDS domain of this test session (not ROS 2's default 0)."""

@@ -28,7 +28,7 @@ import time
 from fractions import Fraction
 from typing import TYPE_CHECKING, Protocol, TextIO
 
-from redundancy.apps.arguments import positive_float
+from redundancy.apps.arguments import add_robot_option, positive_float
 
 if TYPE_CHECKING:
     import numpy as np
@@ -62,13 +62,7 @@ class Writer(Protocol):
 
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy demo``."""
-    parser.add_argument(
-        "--robot",
-        default="smartpal5",
-        metavar="NAME|FILE",
-        help="a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file "
-        "(default: smartpal5)",
-    )
+    add_robot_option(parser, "smartpal5", "default: smartpal5")
     parser.add_argument(
         "--duration",
         type=positive_float,
@@ -290,11 +284,6 @@ def print_kinematics(robot: RobotDescription, q_port: FloatArray, write: Writer)
     _wrapped(write, f"Redundant coordinates r(q) (redun_cur_out): {', '.join(values)}")
 
 
-def _quintic(s: float) -> float:
-    s = min(1.0, max(0.0, s))
-    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-
-
 def print_closed_loop(
     robot: RobotDescription,
     q_port: FloatArray,
@@ -308,8 +297,9 @@ def print_closed_loop(
     import numpy as np
 
     import redundancy as rd
+    from redundancy.components.quintic import quintic_blend
     from redundancy.kinematics import Kinematics
-    from redundancy.model.ports import port_catalog, poses_to_port
+    from redundancy.model.ports import module_ports, poses_to_port
 
     core = rd.RedundancySolutionCore(period=period, robot=robot)
     reply = core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
@@ -323,7 +313,7 @@ def print_closed_loop(
 
     kin = Kinematics(robot)
     kin.update(q_port * robot.to_si)
-    layout = port_catalog(robot).layout("RedundancySolutionCore", "xyzR_in")
+    layout = module_ports(robot)["xyzR_in"]
     start = kin.control_point.copy()
     goal = start.copy()
     dx, dy, dz = (v * 1e-3 for v in HAND_SHIFT_MM)
@@ -349,7 +339,7 @@ def print_closed_loop(
     write()
 
     def target(k: int) -> FloatArray:
-        u = _quintic(k / move_cycles)
+        u = quintic_blend(k / move_cycles)
         T = start.copy()
         for a in range(kin.n_arms):
             T[a, :3, 3] = start[a, :3, 3] + u * (goal[a, :3, 3] - start[a, :3, 3])

@@ -1,7 +1,7 @@
 """In-process sessions: the sample system (as ``redundancy run`` builds it) and the core alone.
 
 **The sample system** (:class:`SampleSystemSession`). The system is built by the functions of
-:mod:`redundancy.apps.run` (system file, scenario, period and initial configuration exactly as
+:mod:`redundancy.apps.session` (system file, scenario, period and initial configuration exactly as
 ``redundancy run``), then one component is added: :class:`OperatorComponent` ("Viewer"), spliced
 into the two target connections of spec §5.3 and bound to ``toRedundancy``::
 
@@ -32,6 +32,7 @@ overrides work as above.
 
 from __future__ import annotations
 
+import abc
 import logging
 import math
 import threading
@@ -42,15 +43,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.core import RedundancySolutionCore
 from redundancy.core.types import ReturnCode, ReturnID
 from redundancy.model import RobotDescription
-from redundancy.model.ports import (
-    PortLayout,
-    port_catalog,
-    poses_from_port,
-    poses_to_port,
-)
+from redundancy.model.ports import PortLayout, poses_from_port, poses_to_port
 from redundancy.rtc import (
     Component,
     ComponentState,
@@ -83,7 +81,7 @@ __all__ = ["CoreOnlySession", "OperatorComponent", "SampleSystemSession"]
 FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
-CORE = "RedundancySolutionCore"
+CORE = ComponentType.CORE
 OPERATOR = "Viewer"
 """Name of the :class:`OperatorComponent` in the system."""
 MOTION_PERIOD_S = 8.0
@@ -248,7 +246,38 @@ class _Built:
     lag_s: float = 0.0  # how far the scenario's clock is behind the system's
 
 
-class SampleSystemSession(ViewerSession):
+class _SteppedSession(ViewerSession):
+    """A live in-process session stepped by a :class:`~.session.RealTimeStepper`: subclasses
+    set ``_lock``, ``_stepper`` and ``_playing_at_start`` and implement ``_step``."""
+
+    _lock: threading.RLock
+    _stepper: RealTimeStepper
+    _playing_at_start: bool
+
+    @abc.abstractmethod
+    def _step(self) -> None:
+        """One step (called with ``_lock`` held)."""
+
+    def step(self, n: int = 1) -> None:
+        """Run ``n`` steps now (tests and scripts; safe while the background thread runs)."""
+        for _ in range(n):
+            with self._lock:
+                self._step()
+
+    def start(self) -> None:
+        self._stepper.start(self._playing_at_start)
+
+    def close(self) -> None:
+        self._stepper.stop()
+
+    def play(self) -> None:
+        self._stepper.play()
+
+    def pause(self) -> None:
+        self._stepper.pause()
+
+
+class SampleSystemSession(_SteppedSession):
     """The sample system of ``redundancy run``, in this process, stepped in real time.
 
     Args:
@@ -269,16 +298,17 @@ class SampleSystemSession(ViewerSession):
         system_file: str | None = None,
         robot: str | None = None,
     ) -> None:
-        from redundancy.apps import run as run_app
+        from redundancy.apps import session as run_session
+        from redundancy.apps.session import prepare
         from redundancy.model import DEFAULT_ROBOT, load_robot
         from redundancy.rtc import read_system_file
 
         self._scenario = scenario
         self._period_override = period_s
         self._system_file = system_file
-        self._robot_spec = run_app.robot_spec(robot) if robot is not None else None
+        self._robot_spec = prepare.robot_spec(robot) if robot is not None else None
         self._playing_at_start = playing
-        path = Path(system_file) if system_file is not None else run_app.SYSTEM_FILE
+        path = Path(system_file) if system_file is not None else run_session.SYSTEM_FILE
         given = {"robot": self._robot_spec} if self._robot_spec is not None else None
         self._description = read_system_file(path, given)
         self.robot = load_robot(str(self._description.parameters.get("robot", DEFAULT_ROBOT)))
@@ -293,12 +323,14 @@ class SampleSystemSession(ViewerSession):
     # ------------------------------------------------------------------ building
     def _build(self) -> _Built:
         import redundancy.components  # noqa: F401  (registers the component types)
-        from redundancy.apps import run as run_app
+        from redundancy.apps import session as run_session
+        from redundancy.apps.session import prepare
+        from redundancy.apps.session.inprocess import InProcessSession
         from redundancy.components.planner import Planner
         from redundancy.components.scenario import load_scenario, scenario_path
         from redundancy.components.trajectory import TrajectoryCalculation
 
-        options = run_app.RunOptions(
+        options = run_session.RunOptions(
             scenario=self._scenario,
             out=None,
             period_s=self._period_override,
@@ -307,15 +339,17 @@ class SampleSystemSession(ViewerSession):
             plots=False,
             progress=False,
             system_file=(
-                Path(self._system_file) if self._system_file is not None else run_app.SYSTEM_FILE
+                Path(self._system_file)
+                if self._system_file is not None
+                else run_session.SYSTEM_FILE
             ),
             robot=self._robot_spec,
         )
         scenario = load_scenario(options.scenario, self.robot)
         generated = scenario.file.startswith("<")  # a scenario generated for the robot
         path = Path(options.scenario) if generated else scenario_path(options.scenario)
-        description = run_app._with_overrides(self._description, options, path)
-        built = run_app._Session(options, scenario, description, logger.info)
+        description = prepare.with_overrides(self._description, options, path)
+        built = InProcessSession(options, scenario, description, logger.info)
         system: System = built.system
         core = built.core
         operator = OperatorComponent(OPERATOR, self.robot)
@@ -367,17 +401,8 @@ class SampleSystemSession(ViewerSession):
             ),
         )
 
-    def step(self, n: int = 1) -> None:
-        """Run ``n`` steps now (tests and scripts; safe while the background thread runs)."""
-        for _ in range(n):
-            with self._lock:
-                self._step()
-
-    def start(self) -> None:
-        self._stepper.start(self._playing_at_start)
-
     def close(self) -> None:
-        self._stepper.stop()
+        super().close()
         with self._lock:
             self._deactivate(self._built)
 
@@ -387,12 +412,6 @@ class SampleSystemSession(ViewerSession):
             built.context.deactivate()
         except Exception:  # a component failing on the way out must not stop the viewer
             logger.exception("viewer: deactivating the system failed")
-
-    def play(self) -> None:
-        self._stepper.play()
-
-    def pause(self) -> None:
-        self._stepper.pause()
 
     def restart(self) -> None:
         with self._lock:
@@ -512,7 +531,7 @@ class SampleSystemSession(ViewerSession):
             self._built.operator.overrides.set_axes(values, self._current_axes())
 
 
-class CoreOnlySession(ViewerSession):
+class CoreOnlySession(_SteppedSession):
     """The core alone in the closed loop ``q_ref_out`` → ``q_cur_in`` (module documentation).
 
     Args:
@@ -545,10 +564,8 @@ class CoreOnlySession(ViewerSession):
         self._stepper = RealTimeStepper(self._step, self.period_s, self._lock, "viewer-core")
 
     def _build(self) -> None:
-        from redundancy.apps.demo import comfortable_pose
-
         self.core = RedundancySolutionCore(self.period_s, self.robot, None, self._implementation)
-        self._q = comfortable_pose(self.robot)
+        self._q = self.robot.home_port()  # the robot file's home, port units
         placeholder = np.zeros(len(self._layout_xyzr))
         for rows in self._layout_xyzr.rotation_index:
             placeholder[rows] = np.eye(3).reshape(9)
@@ -590,24 +607,6 @@ class CoreOnlySession(ViewerSession):
             self._q = np.array(out.q_ref_out)
         self._history.append(now, hand_errors(self._layout_xyzr, x_in, out.xyzR_out))
         self._t += self.period_s
-
-    def step(self, n: int = 1) -> None:
-        """Run ``n`` steps now (tests and scripts)."""
-        for _ in range(n):
-            with self._lock:
-                self._step()
-
-    def start(self) -> None:
-        self._stepper.start(self._playing_at_start)
-
-    def close(self) -> None:
-        self._stepper.stop()
-
-    def play(self) -> None:
-        self._stepper.play()
-
-    def pause(self) -> None:
-        self._stepper.pause()
 
     def restart(self) -> None:
         with self._lock:

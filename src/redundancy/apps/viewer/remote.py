@@ -4,7 +4,7 @@
 distributed system (``redundancy run --distributed``, :func:`redundancy.apps.distributed.launch`
 or ``redundancy component`` processes started by hand) as an *observer* and a *service
 client*, as the launching process of ``run --distributed`` does
-(:mod:`redundancy.apps.run_distributed`). Its transport hosts one component of its own, the
+(:mod:`redundancy.apps.session.distributed`). Its transport hosts one component of its own, the
 operator ("Viewer"), which owns nothing but a consumer of ``toRedundancy``.
 
 What it reads (the newest value of each topic; every sample of the core's ``state_out``):
@@ -63,9 +63,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.core import service_forms
 from redundancy.core.types import LimitValue, ReturnCode, ReturnID
-from redundancy.model.ports import PortLayout, port_catalog
+from redundancy.model.ports import PortLayout
 from redundancy.rtc import (
     ConnectorPolicy,
     InPort,
@@ -158,7 +160,7 @@ def find_topics(description: SystemDescription) -> Topics:
 
     Raises :class:`RemoteError` when the file has no ``RedundancySolutionCore``."""
     names = _names_by_type(description)
-    core = names.get("RedundancySolutionCore")
+    core = names.get(ComponentType.CORE)
     if core is None:
         raise RemoteError(
             f"system {description.name!r} ({description.file}) has no RedundancySolutionCore "
@@ -172,11 +174,11 @@ def find_topics(description: SystemDescription) -> Topics:
     virtual = _feeding(description, f"{core}.q_cur_in")
     controller = virtual.partition(".")[0] if virtual is not None else None
     real = _feeding(description, f"{controller}.q_cur_in") if controller is not None else None
-    simulator = names.get("Simulator")
+    simulator = names.get(ComponentType.SIMULATOR)
     if real is None and simulator is not None:
         real = f"{simulator}.q_cur_out"
     vehicle_owner = real.partition(".")[0] if real is not None else simulator
-    planner = names.get("Planner")
+    planner = names.get(ComponentType.PLANNER)
     return Topics(
         core=core,
         service=service,
@@ -252,7 +254,8 @@ class RemoteSystemSession(ViewerSession):
         robot: str | None = None,
     ) -> None:
         import redundancy.components  # noqa: F401  (registers the component types)
-        from redundancy.apps import run as run_app
+        from redundancy.apps import session as run_session
+        from redundancy.apps.session import prepare
         from redundancy.components.controller_model import JointMap, drive_of
         from redundancy.components.core_component import STALE_BITS, state_layout
         from redundancy.core import RedundancySolutionCore
@@ -260,14 +263,14 @@ class RemoteSystemSession(ViewerSession):
         from redundancy.rtc import read_system_file
         from redundancy.rtc.dds import DdsOptions, DdsTransport, DdsUnavailable
 
-        path = Path(system_file) if system_file is not None else run_app.SYSTEM_FILE
-        given = {"robot": run_app.robot_spec(robot)} if robot is not None else None
+        path = Path(system_file) if system_file is not None else run_session.SYSTEM_FILE
+        given = {"robot": prepare.robot_spec(robot)} if robot is not None else None
         self.description = read_system_file(path, given)
         self.robot = load_robot(str(self.description.parameters.get("robot", DEFAULT_ROBOT)))
         self.topics = find_topics(self.description)
         self.period_s = float(self.description.period_s)
         self._phases = _ScenarioPhases(scenario, self.robot)
-        ports = port_catalog(self.robot).ports("RedundancySolutionCore")
+        ports = port_catalog(self.robot).ports(ComponentType.CORE)
         self._layout_xyzr: PortLayout = ports["xyzR_in"]
         self._state_layout = state_layout(self.robot)
         self._stale_bits = dict(STALE_BITS)
