@@ -22,6 +22,7 @@ from ..solver.compiled import solve_step_compiled
 from ..solver.differential import drive_columns, drive_step
 from ..solver.limit_avoidance import preferred_step
 from .escape import attraction_step
+from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
 from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
 
 __all__ = [
@@ -33,10 +34,6 @@ __all__ = [
     "packed_values",
     "values_at",
 ]
-
-ARM_HELD, ARM_MOVING = 1, 2
-ELBOW_HOLD, ELBOW_FOLLOW = 1, 2
-
 
 @njit(cache=True)
 def log3(R: np.ndarray, out: np.ndarray) -> None:
