@@ -68,7 +68,10 @@ def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Viewer, d
     """The viewer (serving on a free loopback port) attached before the launch, and the
     processes."""
     namespace = _namespace()
-    session = RemoteSystemSession(namespace, scenario="short", domain_id=DOMAIN)
+    # calls wait as long as a loaded machine needs (the default 1 s once ran out at load 14)
+    session = RemoteSystemSession(
+        namespace, scenario="short", domain_id=DOMAIN, service_timeout_s=LOADED_S
+    )
     viewer = Viewer(session, port=0).start()
     processes: dict[str, Any] = {}
     try:
