@@ -35,6 +35,7 @@ __all__ = [
     "values_at",
 ]
 
+
 @njit(cache=True)
 def log3(R: np.ndarray, out: np.ndarray) -> None:
     """Rotation vector (rad) of the rotation matrix ``R`` (the inverse of Rodrigues' formula)."""

@@ -18,6 +18,7 @@ import pinocchio as pin
 
 from ..kinematics import Kinematics, OriginalFrame
 from ..kinematics.collision import CollisionKinematics
+from ..kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
 from ..model import RobotDescription, load_robot
 from ..model.ports import (
     RejectionKind,
@@ -49,24 +50,10 @@ from .types import (
     ReturnID,
     RightLeft,
 )
-from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PLAN, STATE, Workspace
+from .workspace import COLLISION, PLAN_FIELDS, STATE_FIELDS, Workspace
 
 __all__ = ["CycleOutput", "RedundancySolutionCore"]
 
-# attribute names behind the workspace fields (see .workspace)
-BUFFER_ATTRIBUTES = (
-    "_oMi", "_Jc", "_P", "control_point", "control_point_jacobian", "points", "swivel",
-    "swivel_jacobian", "swivel_defined", "swivel_measure", "redundant", "redundant_jacobian",
-    "_J6", "_dS", "_dE", "_dW", "_dg",
-)  # fmt: skip
-STATE_ATTRIBUTES = (
-    "_frame_array", "_held_pose", "_held_swivel", "_latch", "_redun_ref", "_redun_init",
-    "_prev_q", "_has_prev", "_escape_arm", "_escape_goal", "_escape_gain",
-)  # fmt: skip
-PLAN_ATTRIBUTES = (
-    "free", "lower", "upper", "arm_role", "elbow_task", "elbow_redun", "coord_cols",
-    "coord_redun", "coord_tol", "swivel_limit", "swivel_lo", "swivel_hi",
-)  # fmt: skip
 SWIVEL_MARGIN = 5e-5  # rad: the linearised swivel-limit rows aim this far inside the range
 UNBOUNDED = 20 * math.pi  # rad: the default range of an axis the model leaves unbounded
 
@@ -500,19 +487,19 @@ class RedundancySolutionCore:
         self._layout_xyzr_len = len(self._layout_xyzr)
         self._no_redun = np.zeros(self.robot.n_redundant)
         arrays: dict[str, np.ndarray] = dict(
-            zip(KINEMATIC_TABLES, kin.compiled_tables(), strict=True)
+            zip((name for name, _ in COMPILED_TABLES), kin.compiled_tables(), strict=True)
         )
-        owners: dict[str, tuple[Any, str]] = {"offset": (kin, "_offset")}
-        for field, attr in zip(KINEMATIC_BUFFERS, BUFFER_ATTRIBUTES, strict=True):
+        owners: dict[str, tuple[Any, str]] = {"offset": (kin, dict(COMPILED_TABLES)["offset"])}
+        for field, attr in COMPILED_BUFFERS:
             arrays[field] = getattr(kin, attr)
             arrays[f"check_{field}"] = getattr(check, attr)
             owners[field] = (kin, attr)
             owners[f"check_{field}"] = (check, attr)
-        for field, attr in zip(STATE, STATE_ATTRIBUTES, strict=True):
+        for field, attr in STATE_FIELDS:
             arrays[field] = getattr(self, attr)
             owners[field] = (self, attr)
         plan = self._plan
-        for field, attr in zip(PLAN, PLAN_ATTRIBUTES, strict=True):
+        for field, attr in PLAN_FIELDS:
             arrays[field] = np.asarray(getattr(plan, attr))
         a_off, a_on, b_off, b_on = cfg.swivel_fade
         arrays.update(
@@ -547,9 +534,8 @@ class RedundancySolutionCore:
             ]),
         )  # fmt: skip
         arrays.update(zip(COLLISION, col_arrays, strict=True))
-        first = len(col.tables())
-        for field, attr in zip(COLLISION[first:], col.BUFFERS, strict=False):
-            owners[field] = (col, attr)
+        for attr in col.BUFFERS:
+            owners[f"col_{attr}"] = (col, attr)
         self._workspace = Workspace.pack(arrays)
         for field, (owner, attr) in owners.items():
             setattr(owner, attr, self._workspace.views[field])
@@ -566,10 +552,7 @@ class RedundancySolutionCore:
         workspace = getattr(self, "_workspace", None)
         if workspace is None:
             return
-        pairs = [
-            (workspace.views[f], getattr(plan, a))
-            for f, a in zip(PLAN, PLAN_ATTRIBUTES, strict=True)
-        ]
+        pairs = [(workspace.views[f], getattr(plan, a)) for f, a in PLAN_FIELDS]
         if any(view.shape != np.shape(value) for view, value in pairs):
             self._setup_compiled()  # a plan of another shape: pack anew (at a service call)
             return

@@ -7,8 +7,13 @@ the packs, so a service call that changes an array is seen by the next cycle, an
 results are seen by Python.
 Boolean arrays are stored as int64 (0/1).
 
-The order of :data:`FIELDS` is the kernel's: :mod:`redundancy.core.compiled` reads field ``k`` as
-row ``k`` of the layout table.
+Every field is declared once, with the attribute that owns it: the kinematics' tables and
+buffers in :mod:`redundancy.kinematics.kinematics` (``COMPILED_TABLES``, ``COMPILED_BUFFERS``),
+the collision ones in :class:`~redundancy.kinematics.collision.CollisionKinematics` (``TABLES``,
+``BUFFERS``), the core's state and plan here (:data:`STATE_FIELDS`, :data:`PLAN_FIELDS`). The
+order of :data:`FIELDS` is the kernel's: :mod:`redundancy.core.compiled` reads field ``k`` as
+row ``k`` of the layout table (``tests/core/test_workspace.py`` checks its unpacking against
+this declaration).
 """
 
 from __future__ import annotations
@@ -17,35 +22,60 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FIELDS", "Workspace"]
+from ..kinematics.collision import CollisionKinematics
+from ..kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
 
-KINEMATIC_TABLES = (
-    "jparent", "jplacement", "jtype", "jaxis", "jsrc", "jcoef", "jv", "joint_ids", "support",
-    "src", "vidx", "coef", "trunk_local", "down", "hand_local", "offset", "r_kind", "r_index",
-    "r_column", "active",
+__all__ = [
+    "COLLISION",
+    "FIELDS",
+    "KINEMATIC_BUFFERS",
+    "KINEMATIC_TABLES",
+    "PARAMETERS",
+    "PLAN",
+    "PLAN_FIELDS",
+    "STATE",
+    "STATE_FIELDS",
+    "Workspace",
+]
+
+KINEMATIC_TABLES = tuple(name for name, _ in COMPILED_TABLES)
+"""The compiled kinematics' tables (declared with their attributes in
+:data:`redundancy.kinematics.kinematics.COMPILED_TABLES`)."""
+KINEMATIC_BUFFERS = tuple(name for name, _ in COMPILED_BUFFERS)
+"""The compiled kinematics' buffers (:data:`~redundancy.kinematics.kinematics.COMPILED_BUFFERS`);
+the workspace holds them twice: the cycle's kinematics and, prefixed ``check_``, the kinematics
+that verifies the commanded configuration."""
+
+STATE_FIELDS: tuple[tuple[str, str], ...] = (
+    ("frame", "_frame_array"), ("held_pose", "_held_pose"), ("held_swivel", "_held_swivel"),
+    ("latch", "_latch"), ("redun_ref", "_redun_ref"), ("redun_init", "_redun_init"),
+    ("prev_q", "_prev_q"), ("has_prev", "_has_prev"), ("escape_arm", "_escape_arm"),
+    ("escape_goal", "_escape_goal"), ("escape_gain", "_escape_gain"),
 )  # fmt: skip
-KINEMATIC_BUFFERS = (
-    "oMi", "Jc", "P", "cp", "cpJ", "points", "psi", "psiJ", "psidef", "psimeas", "r", "Jr",
-    "J6", "dS", "dE", "dW", "dg",
+"""The core's state between cycles: (field, attribute of the core holding it)."""
+PLAN_FIELDS: tuple[tuple[str, str], ...] = (
+    ("free", "free"), ("lower", "lower"), ("upper", "upper"), ("arm_role", "arm_role"),
+    ("elbow_task", "elbow_task"), ("elbow_redun", "elbow_redun"), ("coord_cols", "coord_cols"),
+    ("coord_redun", "coord_redun"), ("coord_tol", "coord_tol"), ("sw_on", "swivel_limit"),
+    ("sw_lo", "swivel_lo"), ("sw_hi", "swivel_hi"),
 )  # fmt: skip
-STATE = (
-    "frame", "held_pose", "held_swivel", "latch", "redun_ref", "redun_init", "prev_q", "has_prev",
-    "escape_arm", "escape_goal", "escape_gain",
-)  # fmt: skip
-PLAN = (
-    "free", "lower", "upper", "arm_role", "elbow_task", "elbow_redun", "coord_cols",
-    "coord_redun", "coord_tol", "sw_on", "sw_lo", "sw_hi",
-)  # fmt: skip
+"""The cycle plan: (field, attribute of :class:`~redundancy.core.plan.CyclePlan`)."""
+STATE = tuple(name for name, _ in STATE_FIELDS)
+PLAN = tuple(name for name, _ in PLAN_FIELDS)
 PARAMETERS = (
     "to_si", "vehicle_slots", "vehicle_cols", "redundant_to_si", "model_lower", "model_upper",
     "weights", "max_step", "scalars", "iscalars", "slot_lower", "slot_upper", "slot_step",
     "input_lower", "input_upper",
 )  # fmt: skip
+"""Constants of the core computed from its robot and configuration (``core._setup_compiled``)."""
 COLLISION = (
-    "col_joint", "col_local", "col_kind", "col_param", "col_bound", "col_pairs", "col_support",
-    "col_world", "col_dist", "col_wa", "col_wb", "col_normal", "col_rows", "col_which",
-    "col_result", "col_scalars",
-)  # fmt: skip
+    *(f"col_{attribute}" for attribute in CollisionKinematics.TABLES),
+    *(f"col_{attribute}" for attribute in CollisionKinematics.BUFFERS),
+    "col_scalars",
+)
+"""The self-collision tables and buffers (``col_`` + the attribute of
+:class:`~redundancy.kinematics.collision.CollisionKinematics`) and the core's collision
+parameters."""
 FIELDS = (
     KINEMATIC_TABLES
     + KINEMATIC_BUFFERS
@@ -55,6 +85,7 @@ FIELDS = (
     + PARAMETERS
     + COLLISION
 )
+"""Every field, in the kernel's order (row ``k`` of the layout table is ``FIELDS[k]``)."""
 
 
 @dataclass
@@ -70,9 +101,11 @@ class Workspace:
     @classmethod
     def pack(cls, arrays: dict[str, np.ndarray]) -> Workspace:
         """Pack ``arrays`` (every name of :data:`FIELDS`); returns the workspace with views."""
-        missing = set(FIELDS) - set(arrays)
-        if missing:
-            raise KeyError(f"workspace fields missing: {sorted(missing)}")
+        missing, unknown = set(FIELDS) - set(arrays), set(arrays) - set(FIELDS)
+        if missing or unknown:
+            raise KeyError(
+                f"workspace fields missing: {sorted(missing)}, unknown: {sorted(unknown)}"
+            )
         is_int = {name: arrays[name].dtype.kind in "biu" for name in FIELDS}
         sizes = [0, 0]
         L = np.zeros((len(FIELDS), 5), dtype=np.int64)

@@ -91,9 +91,12 @@ class CollisionKinematics:
     def n_pairs(self) -> int:
         return int(self.pairs.shape[0])
 
+    TABLES = ("joint", "local", "kind", "param", "bound", "pairs", "support")
+    """The attributes of the constant tables, in the compiled kernels' argument order."""
+
     def tables(self) -> tuple[np.ndarray, ...]:
-        """The constant tables of the compiled kernels, in their argument order."""
-        return (self.joint, self.local, self.kind, self.param, self.bound, self.pairs, self.support)
+        """The constant tables of the compiled kernels (:data:`TABLES`), in their order."""
+        return tuple(getattr(self, attribute) for attribute in self.TABLES)
 
     BUFFERS = (
         "world",

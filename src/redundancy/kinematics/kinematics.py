@@ -15,6 +15,8 @@ are [linear velocity; angular velocity] in world axes (Pinocchio's LOCAL_WORLD_A
 
 from __future__ import annotations
 
+from operator import attrgetter
+
 import numpy as np
 import pinocchio as pin
 
@@ -32,7 +34,31 @@ from .kernels import (
 )
 from .pinocchio_model import PinocchioModel, build_pinocchio_model
 
-__all__ = ["Kinematics"]
+__all__ = ["COMPILED_BUFFERS", "COMPILED_TABLES", "Kinematics"]
+
+COMPILED_TABLES: tuple[tuple[str, str], ...] = (
+    ("jparent", "_jparent"), ("jplacement", "_jplacement"), ("jtype", "_jtype"),
+    ("jaxis", "_jaxis"), ("jsrc", "_jsrc"), ("jcoef", "_jcoef"), ("jv", "_jv"),
+    ("joint_ids", "_joint_id_array"), ("support", "_support"),
+    ("src", "pin.coordinates.source"), ("vidx", "pin.coordinates.v_index"),
+    ("coef", "pin.coordinates.coef"), ("trunk_local", "_trunk_local"), ("down", "_down"),
+    ("hand_local", "_hand_local"), ("offset", "_offset"), ("r_kind", "_r_kind"),
+    ("r_index", "_r_index"), ("r_column", "_r_column"), ("active", "_active"),
+)  # fmt: skip
+"""The constant tables of the compiled kinematics, in the kernels' argument order: (the
+kernels' name, the attribute of :class:`Kinematics` holding it; dotted for a nested one). The
+one declaration of them: :meth:`Kinematics.compiled_tables` and the core's workspace
+(``core/workspace.py``) derive from it."""
+
+COMPILED_BUFFERS: tuple[tuple[str, str], ...] = (
+    ("oMi", "_oMi"), ("Jc", "_Jc"), ("P", "_P"), ("cp", "control_point"),
+    ("cpJ", "control_point_jacobian"), ("points", "points"), ("psi", "swivel"),
+    ("psiJ", "swivel_jacobian"), ("psidef", "swivel_defined"), ("psimeas", "swivel_measure"),
+    ("r", "redundant"), ("Jr", "redundant_jacobian"), ("J6", "_J6"), ("dS", "_dS"),
+    ("dE", "_dE"), ("dW", "_dW"), ("dg", "_dg"),
+)  # fmt: skip
+"""The work and result buffers of the compiled kinematics, in the kernels' order: (the kernels'
+name, the attribute of :class:`Kinematics`); declared once, as :data:`COMPILED_TABLES`."""
 
 
 class Kinematics:
@@ -155,53 +181,14 @@ class Kinematics:
         self._Jc = np.zeros((6, m.nv))
 
     def compiled_tables(self) -> tuple[np.ndarray, ...]:
-        """The constant tables of the compiled kinematics (for kernels that call it); the offsets
-        array is shared, so :meth:`set_offset` reaches them."""
-        cmap = self.pin.coordinates
-        return (
-            self._jparent,
-            self._jplacement,
-            self._jtype,
-            self._jaxis,
-            self._jsrc,
-            self._jcoef,
-            self._jv,
-            self._joint_id_array,
-            self._support,
-            cmap.source,
-            cmap.v_index,
-            cmap.coef,
-            self._trunk_local,
-            self._down,
-            self._hand_local,
-            self._offset,
-            self._r_kind,
-            self._r_index,
-            self._r_column,
-            self._active,
-        )
+        """The constant tables of the compiled kinematics (for kernels that call it), in the
+        order of :data:`COMPILED_TABLES`; the offsets array is shared, so :meth:`set_offset`
+        reaches them."""
+        return tuple(attrgetter(attribute)(self) for _, attribute in COMPILED_TABLES)
 
     def compiled_buffers(self) -> tuple[np.ndarray, ...]:
-        """This object's work and result buffers, in the order the compiled kernels use."""
-        return (
-            self._oMi,
-            self._Jc,
-            self._P,
-            self.control_point,
-            self.control_point_jacobian,
-            self.points,
-            self.swivel,
-            self.swivel_jacobian,
-            self.swivel_defined,
-            self.swivel_measure,
-            self.redundant,
-            self.redundant_jacobian,
-            self._J6,
-            self._dS,
-            self._dE,
-            self._dW,
-            self._dg,
-        )
+        """This object's work and result buffers, in the order of :data:`COMPILED_BUFFERS`."""
+        return tuple(getattr(self, attribute) for _, attribute in COMPILED_BUFFERS)
 
     # ------------------------------------------------------------------------ settings
     @property
