@@ -14,7 +14,6 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from ..kinematics import Kinematics, OriginalFrame
 from ..kinematics.collision import CollisionKinematics
@@ -39,7 +38,8 @@ from .compiled import packed_cycle, packed_values
 from .config import CoreConfig
 from .escape import EscapeMonitor, attraction_step_reference
 from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
-from .plan import ARM_HELD, ARM_MOVING, ELBOW_FOLLOW, ELBOW_HOLD, CyclePlan, make_plan
+from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD, ELBOW_NONE, CyclePlan, make_plan
+from .tasks import Task, coordinate_task, pose_task, swivel_task
 from .types import (
     IDL_FIELDS,
     LimitValue,
@@ -79,11 +79,6 @@ class CycleOutput:
     closest_pair: tuple[str, str] | None = None
     collision_limited: bool = False
     escaping: bool = False  # the cycle moved toward an IK configuration out of a stall (§7.7)
-
-
-def _smoothstep(value: float, off: float, on: float) -> float:
-    t = min(1.0, max(0.0, (value - off) / (on - off)))
-    return t * t * (3.0 - 2.0 * t)
 
 
 def _cap_planar(q_ref: np.ndarray, ref: np.ndarray, vs0: int, vs1: int, limit: float) -> None:
@@ -837,53 +832,37 @@ class RedundancySolutionCore:
         tasks: list[tuple[np.ndarray, np.ndarray]] = []
         checks: list[tuple[float, float]] = []  # (error, tolerance) of every controlled quantity
 
-        def pose_task(arm: int, target: np.ndarray, clamp: bool) -> tuple[np.ndarray, np.ndarray]:
-            T = kin.control_point[arm]
-            e = np.empty(6)
-            e[:3] = target[:3, 3] - T[:3, 3]
-            e[3:] = pin.log3(target[:3, :3] @ T[:3, :3].T)
-            checks.append((float(np.linalg.norm(e[:3])), cfg.position_tolerance))
-            checks.append((float(np.linalg.norm(e[3:])), cfg.angle_tolerance))
-            if clamp:
-                for sl, vmax in (
-                    (slice(0, 3), cfg.max_linear_speed),
-                    (slice(3, 6), cfg.max_angular_speed),
-                ):
-                    norm = float(np.linalg.norm(e[sl]))
-                    if norm > vmax * dt:
-                        e[sl] *= vmax * dt / norm
-            return kin.control_point_jacobian[arm], e
+        tolerances = (cfg.position_tolerance, cfg.angle_tolerance)
+        speeds = (cfg.max_linear_speed * dt, cfg.max_angular_speed * dt)
 
-        def swivel_task(arm: int, target: float) -> None:
-            if not kin.swivel_defined[arm]:
-                return
-            na, nb = kin.swivel_measure[arm]
-            a_off, a_on, b_off, b_on = cfg.swivel_fade
-            w = _smoothstep(float(na), a_off, a_on) * _smoothstep(float(nb), b_off, b_on)
-            err = math.remainder(target - float(kin.swivel[arm]), 2 * math.pi)
-            checks.append((abs(err), cfg.redundant_angle_tolerance))
-            err = max(-cfg.max_angular_speed * dt, min(cfg.max_angular_speed * dt, err))
-            if w > 0:
-                tasks.append((w * kin.swivel_jacobian[arm][None, :], np.array([w * err])))
+        def add(task: Task, rows: list[tuple[np.ndarray, np.ndarray]] | None) -> None:
+            checks.extend(task.errors)  # checked also where the rows are left out
+            if rows is not None and task.e.size:
+                rows.append((task.J, task.e))
 
         for a in range(kin.n_arms):
+            current, jacobian = kin.control_point[a], kin.control_point_jacobian[a]
             if plan.arm_role[a] == ARM_HELD:
-                strict.append(pose_task(a, self._held_pose[a], clamp=False))
-            elif plan.arm_role[a] == ARM_MOVING:
-                task = pose_task(a, targets[a], clamp=True)  # its error is checked in any case
-                if not self._escape_arm[a]:  # escaping: the attraction of §7.7 in its place
-                    tasks.append(task)
+                add(pose_task(current, self._held_pose[a], jacobian, tolerances, None), strict)
+            elif plan.arm_role[a] == ARM_MOVING:  # escaping: the attraction of §7.7 in its place
+                task = pose_task(current, targets[a], jacobian, tolerances, speeds)
+                add(task, None if self._escape_arm[a] else tasks)
         for a in range(kin.n_arms):
-            if plan.elbow_task[a] == ELBOW_HOLD:
-                swivel_task(a, float(self._held_swivel[a]))
-            elif plan.elbow_task[a] == ELBOW_FOLLOW:
-                swivel_task(a, float(self._redun_ref[plan.elbow_redun[a]]))
+            if plan.elbow_task[a] == ELBOW_NONE or not kin.swivel_defined[a]:
+                continue
+            held = plan.elbow_task[a] == ELBOW_HOLD
+            target = float(self._held_swivel[a] if held else self._redun_ref[plan.elbow_redun[a]])
+            na, nb = kin.swivel_measure[a]
+            swivel = swivel_task(
+                float(kin.swivel[a]), target, kin.swivel_jacobian[a], (float(na), float(nb)),
+                cfg.swivel_fade, cfg.redundant_angle_tolerance, speeds[1],
+            )  # fmt: skip
+            add(swivel, tasks)
         for col, i, tol in zip(plan.coord_cols, plan.coord_redun, plan.coord_tol, strict=True):
-            err = float(self._redun_ref[i] - x[col])
-            checks.append((abs(err), float(tol)))
-            row = np.zeros((1, self._n))
-            row[0, col] = 1.0
-            tasks.append((row, np.array([err])))
+            task = coordinate_task(
+                self._n, int(col), float(self._redun_ref[i]), float(x[col]), float(tol)
+            )
+            add(task, tasks)
         for a in range(kin.n_arms):
             if plan.swivel_limit[a] and kin.swivel_defined[a]:
                 swivel_limits.append(
