@@ -11,6 +11,8 @@ import numpy.typing as npt
 
 __all__ = ["TimedDoubleSeq"]
 
+_FLOAT64 = np.dtype(np.float64)
+
 
 @dataclass(frozen=True, init=False, slots=True)
 class TimedDoubleSeq:
@@ -32,6 +34,11 @@ class TimedDoubleSeq:
     data: tuple[float, ...]
 
     def __init__(self, tm: float, data: Iterable[float] | npt.ArrayLike = ()) -> None:
+        if type(data) is np.ndarray and data.dtype == _FLOAT64 and data.ndim == 1:
+            # the common case (a component's computed array): tolist() gives Python floats
+            object.__setattr__(self, "tm", float(tm))
+            object.__setattr__(self, "data", tuple(data.tolist()))
+            return
         array = np.asarray(data if not isinstance(data, Iterator) else list(data), np.float64)
         if array.ndim != 1:
             raise ValueError(f"TimedDoubleSeq data must be 1-D, got shape {array.shape}")

@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .layout import FloatArray, PortLayout
-from .stamped import Stamped
+from .stamped import Stamped, is_stamped
 
 __all__ = [
     "final_target_to_pose",
@@ -36,7 +36,7 @@ PortValues = Stamped | npt.ArrayLike
 
 
 def _values(layout: PortLayout, values: PortValues) -> FloatArray:
-    data = values.data if isinstance(values, Stamped) else values
+    data = values.data if is_stamped(values) else values
     array = np.asarray(data, dtype=np.float64)
     if array.shape != (len(layout),):
         raise ValueError(f"port {layout.port}: expected {len(layout)} values, got {array.shape}")

@@ -5,9 +5,9 @@ object with a time stamp ``tm`` [s] and a sequence ``data`` of numbers — the f
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol, runtime_checkable
+from typing import Protocol, TypeGuard, runtime_checkable
 
-__all__ = ["Stamped"]
+__all__ = ["Stamped", "is_stamped"]
 
 
 @runtime_checkable
@@ -19,3 +19,11 @@ class Stamped(Protocol):
 
     @property
     def data(self) -> Sequence[float]: ...
+
+
+def is_stamped(value: object) -> TypeGuard[Stamped]:
+    """``isinstance(value, Stamped)``, at the cost of two ``hasattr``: a runtime-checkable
+    protocol's ``isinstance`` walks the protocol's attributes on every call (≈ 10 µs), and the
+    port functions ask it for every value of every cycle. Same answer: a protocol of two
+    properties is matched by the presence of both attributes."""
+    return hasattr(value, "tm") and hasattr(value, "data")

@@ -25,7 +25,7 @@ import numpy as np
 from .fast_check import looks_valid
 from .layout import FloatArray, PortLayout
 from .plausible import REACH
-from .stamped import Stamped
+from .stamped import is_stamped
 
 __all__ = [
     "MAX_OFFSET_MM",
@@ -131,7 +131,7 @@ def validate(
     ``layout.upper``; the first field outside is named)."""
     port = layout.port
     data = values
-    if isinstance(values, Stamped):
+    if is_stamped(values):
         if not math.isfinite(values.tm):
             text = f"port {port}: time stamp tm is {_describe_non_finite(values.tm)}"
             return Rejection(port, RejectionKind.NON_FINITE, text, field="tm")
