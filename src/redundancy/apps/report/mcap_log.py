@@ -40,11 +40,11 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, Self
 
-from mcap.writer import CompressionType, Writer
-
 from redundancy.model.ports import PortCatalog, PortLayout, port_catalog
 from redundancy.rtc import OutPort, System, SystemDescription
 from redundancy.rtc.dds.naming import data_topic, ros_name
+
+from .mcap_writer import LeanWriter
 
 __all__ = [
     "FLOAT64_MULTIARRAY",
@@ -186,8 +186,7 @@ class McapLog:
         ros_topic(namespace, "C", "p")  # an invalid namespace fails here, before any file
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._stream: IO[bytes] = self.path.open("wb")
-        self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
-        self._writer.start(profile="ros2", library="redundancy")
+        self._writer = LeanWriter(self._stream, profile="ros2", library="redundancy")
         if metadata:
             self._writer.add_metadata("run", dict(metadata))
         self._catalog = catalog if catalog is not None else port_catalog()
@@ -283,13 +282,14 @@ class McapLog:
         :meth:`of_ports`)."""
         channel = self._by_path[port]
         stamp = _ns(stamp_s)
-        self._writer.add_message(channel.id, stamp, encode_values(tuple(values)), stamp)
+        self._writer.add_values(channel.id, stamp, tuple(values))
         self.messages += 1
 
     def __call__(self, now: float) -> None:
         """Log every out-port written since the last call (``now`` [s] is not used: each
         message carries its own stamp)."""
-        add = self._writer.add_message
+        add = self._writer.add_values
+        written = 0
         for channel in self._channels:
             port = channel.port
             if port is None or port.write_count == channel.seen:
@@ -298,10 +298,10 @@ class McapLog:
             sample = port.last
             if sample is None:
                 continue
-            value = sample.value
-            stamp = _ns(sample.stamp)
-            add(channel.id, stamp, encode_values(value.data), stamp)
-            self.messages += 1
+            stamp = sample.stamp
+            add(channel.id, round(stamp * 1e9) if stamp > 0.0 else 0, sample.value.data)
+            written += 1
+        self.messages += written
 
     def event(self, component: str, name: str, payload: Mapping[str, Any], now: float) -> None:
         """Write ``payload`` as JSON in a ``std_msgs/msg/String`` on the topic
@@ -326,7 +326,7 @@ class McapLog:
         """Finish the file (summary and index); further calls do nothing."""
         if not self._closed:
             self._closed = True
-            self._writer.finish()  # type: ignore[no-untyped-call]
+            self._writer.finish()
             self._stream.close()
 
     def __enter__(self) -> Self:
