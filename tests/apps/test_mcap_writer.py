@@ -27,7 +27,9 @@ def _write(writer: object, lean: bool) -> None:
     for k in range(3000):
         stamp = 1_000_000 * k
         values = tuple(float(k + i) for i in range(23))
-        if lean:
+        if lean and k % 2:
+            w.add_values_batch([(a, stamp, values)])  # type: ignore[attr-defined]
+        elif lean:
             w.add_values(a, stamp, values)  # type: ignore[attr-defined]
         else:
             w.add_message(a, stamp, encode_values(values), stamp)  # type: ignore[attr-defined]

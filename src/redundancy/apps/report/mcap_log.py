@@ -288,8 +288,7 @@ class McapLog:
     def __call__(self, now: float) -> None:
         """Log every out-port written since the last call (``now`` [s] is not used: each
         message carries its own stamp)."""
-        add = self._writer.add_values
-        written = 0
+        batch: list[tuple[int, int, tuple[float, ...]]] = []
         for channel in self._channels:
             port = channel.port
             if port is None or port.write_count == channel.seen:
@@ -299,9 +298,9 @@ class McapLog:
             if sample is None:
                 continue
             stamp = sample.stamp
-            add(channel.id, round(stamp * 1e9) if stamp > 0.0 else 0, sample.value.data)
-            written += 1
-        self.messages += written
+            batch.append((channel.id, round(stamp * 1e9) if stamp > 0.0 else 0, sample.value.data))
+        self._writer.add_values_batch(batch)
+        self.messages += len(batch)
 
     def event(self, component: str, name: str, payload: Mapping[str, Any], now: float) -> None:
         """Write ``payload`` as JSON in a ``std_msgs/msg/String`` on the topic

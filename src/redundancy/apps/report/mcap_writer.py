@@ -46,6 +46,7 @@ MAGIC = struct.pack("<8B", 137, 77, 67, 65, 80, 48, 13, 10)
 _MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel, sequence, log, publish
 _MESSAGE_FIELDS = 2 + 4 + 8 + 8
 _CDR_HEADER = b"\x00\x01\x00\x00"  # CDR, little endian
+_OP_MESSAGE = int(Opcode.MESSAGE)
 
 
 def _records(*records: object) -> bytes:
@@ -171,6 +172,37 @@ class LeanWriter:
             *values,
         )
         self._index(channel_id, stamp, offset)
+
+    def add_values_batch(self, items: list[tuple[int, int, tuple[float, ...]]]) -> None:
+        """:meth:`add_values` for every ``(channel_id, stamp [ns], values)`` of ``items``, in
+        order (one cycle of the run log: one call instead of one per port)."""
+        chunk, packers, indexes, counts = self._chunk, self._packers, self._indexes, self._counts
+        start, end = self._chunk_start, self._chunk_end
+        if self._chunk_messages == 0 and items:
+            start = end = items[0][1]
+        for channel_id, stamp, values in items:
+            n = len(values)
+            packer = packers.get(n)
+            if packer is None:
+                packer = packers[n] = struct.Struct(f"<BQHIQQ4sIII4x{n}d")
+            offset = len(chunk)
+            chunk += packer.pack(
+                _OP_MESSAGE, 42 + 8 * n, channel_id, 0, stamp, stamp, _CDR_HEADER, 0, 0, n,
+                *values,
+            )  # fmt: skip
+            index = indexes.get(channel_id)
+            if index is None:
+                index = indexes[channel_id] = []
+            index.append((stamp, offset))
+            counts[channel_id] += 1
+            if stamp < start:
+                start = stamp
+            elif stamp > end:
+                end = stamp
+        self._chunk_start, self._chunk_end = start, end
+        self._chunk_messages += len(items)
+        if len(chunk) > self._chunk_size:
+            self._finish_chunk()
 
     def _finish_chunk(self) -> None:
         """Compress and write the open chunk and its message indexes (nothing without
