@@ -1,4 +1,4 @@
-"""``python -m benchmarks [--quick] [--markdown FILE]``: the benchmarks of issues 2–5.
+"""``python -m benchmarks [--quick] [--markdown FILE]``: the benchmarks of issues 2–5 and 13.
 
 Prints the tables (nothing is written unless ``--markdown FILE`` is given). See
 ``docs/benchmarks.md``.
@@ -20,6 +20,7 @@ from . import (
     distributed_run,
     fuzz_run,
     kinematics_update,
+    lean_step,
     realtime_factor,
 )
 from ._timing import Call, Contender, Stats, interleaved
@@ -231,6 +232,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     lines += ["", *realtime_factor.section(quick=args.quick)]  # prints as it measures
     lines += ["", *dds_latency.section(quick=args.quick)]  # prints as it measures
     lines += ["", *distributed_run.section(quick=args.quick)]  # prints as it measures
+    lines += ["", *lean_step.section(quick=args.quick)]  # prints as it measures
+    lines += ["", *distributed_run.realtime_section(quick=args.quick)]  # prints as it measures
     lines += ["", *fuzz_run.section(quick=args.quick)]  # prints as it measures
     if args.markdown is not None:
         args.markdown.write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -127,14 +127,157 @@ def section(quick: bool = False) -> list[str]:
     return lines
 
 
+REALTIME_PERIOD_S = 0.001
+"""The period of the issue-13 real-time check."""
+REALTIME_CYCLES = 10_000
+"""Cycles the issue-13 check wants without an overrun."""
+
+
+def measure_realtime(
+    scenario: str, period_s: float
+) -> tuple[dict[str, Any], dict[str, tuple[float, float]], float]:
+    """A distributed run at ``period_s``; per process (and this supervising process,
+    ``"supervisor"``) the CPU seconds and wall seconds of the stepping window: from the first
+    poll that saw the simulator's ``q_cur_out`` (the processes stepping) to the last poll before
+    they stop."""
+    from redundancy.apps.run import RunOptions, run_scenario
+    from redundancy.apps.run_distributed import DistributedRun
+
+    first: dict[str, tuple[float, float]] = {}
+    last: dict[str, tuple[float, float]] = {}
+    polled = [0.0]
+
+    def sample(run: DistributedRun) -> None:
+        now = time.monotonic()
+        if not run.simulator_q or now - polled[0] < 0.2:
+            return
+        polled[0] = now
+        for name, process in run.processes.items():
+            value = _cpu_s(process.pid)
+            if value is not None:
+                first.setdefault(name, (now, value))
+                last[name] = (now, value)
+        mine = time.process_time()
+        first.setdefault("supervisor", (now, mine))
+        last["supervisor"] = (now, mine)
+
+    load = os.getloadavg()[0]
+    with tempfile.TemporaryDirectory() as folder:
+        result = run_scenario(
+            RunOptions(
+                scenario,
+                out=Path(folder),
+                period_s=period_s,
+                video=False,
+                plots=False,
+                progress=False,
+                distributed=True,
+                supervise=sample,
+            ),
+            echo=lambda line: None,
+        )
+    window = {
+        name: (last[name][1] - first[name][1], last[name][0] - first[name][0])
+        for name in last
+        if name in first
+    }
+    return result.summary, window, load
+
+
+def realtime_section(quick: bool = False) -> list[str]:
+    """Issue 13: the distributed system at a 1 ms period: each process's CPU share, per-cycle
+    cost and overruns (also printed)."""
+    scenario = "short" if quick else "default"
+    period = REALTIME_PERIOD_S
+    summary, window, load = measure_realtime(scenario, period)
+    stats = summary.get("process_stats", {})
+    rows = []
+    budget_us = period * 1e6
+    verdicts: list[str] = []
+    for name in [*stats, "supervisor"]:
+        cpu, wall = window.get(name, (0.0, 0.0))
+        share = cpu / wall if wall > 0 else float("nan")
+        s = stats.get(name)
+        rows.append(
+            [
+                name if name != "supervisor" else "supervisor (observes every port, this process)",
+                str(s["steps"]) if s else "–",
+                str(s["overruns"]) if s else "–",
+                f"{s['worst_overrun_ms']:.1f}" if s else "–",
+                str(s.get("dropped_cycles", "–")) if s else "–",
+                f"{100 * share:.0f} %",
+                f"{share * budget_us:.0f}",
+            ]
+        )
+        if s and s["overruns"]:
+            verdicts.append(
+                f"`{name}`: {s['overruns']} overruns in {s['steps']} steps, worst "
+                f"{s['worst_overrun_ms']:.1f} ms, {share * budget_us:.0f} µs of CPU per cycle"
+            )
+    total = sum(c / w for c, w in window.values() if w > 0)
+    cpus = os.cpu_count() or 1
+    steps = max((int(s["steps"]) for s in stats.values()), default=0)
+    overruns = int(summary.get("overruns", 0))
+    kept = overruns == 0 and steps >= REALTIME_CYCLES
+    lines = [
+        f"### Issue 13 — the distributed system at a {period * 1e3:g} ms period "
+        f"(`{scenario}` scenario, 5 processes, load average {load:.2f} at the start)",
+        "",
+        *table(
+            [
+                "process",
+                "steps",
+                "overruns",
+                "worst overrun ms",
+                "dropped cycles",
+                "CPU share (of one core)",
+                "CPU µs per cycle",
+            ],
+            rows,
+        ),
+        "",
+        f"CPU share: user + system time over the wall time of the stepping window (from the "
+        f"first poll that saw the simulator's output to the last before the processes stop, "
+        f"`/proc/PID/stat`); per cycle: that share × the {budget_us:.0f} µs period. All "
+        f"processes together: {100 * total:.0f} % of one core ({cpus} logical CPUs). Real-time "
+        f"factor {summary['realtime_factor']}; {summary.get('stale_cycles', 0)} stale core "
+        f"cycles; {sum(p['passed'] for p in summary.get('phases', []))}/"
+        f"{len(summary.get('phases', []))} phases passed.",
+        "",
+        f"Goal: real time kept with no overrun in {REALTIME_CYCLES} cycles at "
+        f"{period * 1e3:g} ms: **{'met' if kept else 'NOT met'}** ({overruns} overruns in "
+        f"{steps} steps"
+        + ("" if steps >= REALTIME_CYCLES else f"; fewer than {REALTIME_CYCLES} cycles run")
+        + ")."
+        + (
+            " Where it is not kept: "
+            + "; ".join(verdicts)
+            + (
+                f". Together the processes need {100 * total:.0f} % of one core on a machine "
+                f"of {cpus} shared with other work: a process misses its slot when it is not "
+                "scheduled in time, not only when its own cycle is too long."
+            )
+            if verdicts
+            else ""
+        ),
+    ]
+    print("\n".join(lines), flush=True)
+    return lines
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks.distributed_run",
         description="Real-time factor and overruns of 'redundancy run --distributed'.",
     )
     parser.add_argument("--quick", action="store_true", help="the short scenario")
+    parser.add_argument(
+        "--realtime", action="store_true", help="only the issue-13 check at a 1 ms period"
+    )
     args = parser.parse_args(argv)
-    section(args.quick)
+    if not args.realtime:
+        section(args.quick)
+    realtime_section(args.quick)
     return 0
 
 

@@ -339,6 +339,7 @@ class RedundancySolutionCoreComponent(Component):
         self._state_sizes = {name: blocks[name].stop - blocks[name].start for name in blocks}
         self._state_missing = {name: (math.nan,) * n for name, n in self._state_sizes.items()}
         self._placeholder = self._placeholder_targets()
+        self._link_index = {link: float(k) for k, link in enumerate(core.robot.collision.links)}
 
     def configure(self, values: Mapping[str, object]) -> None:
         """As :meth:`Component.configure`; a new ``robot`` builds the core of that robot now
@@ -506,9 +507,9 @@ class RedundancySolutionCoreComponent(Component):
         last = self.last_output
         if last is None:
             return (math.nan, -1.0, -1.0, 0.0)
-        links = self.core.robot.collision.links
+        links = self._link_index  # robot.collision.links, by name (computed once)
         pair = last.closest_pair
-        a, b = (float(links.index(pair[0])), float(links.index(pair[1]))) if pair else (-1.0, -1.0)
+        a, b = (links[pair[0]], links[pair[1]]) if pair else (-1.0, -1.0)
         return (float(last.min_distance_mm), a, b, 1.0 if last.collision_limited else 0.0)
 
     def _bootstrap(self, q_cur: TimedDoubleSeq, redun_ref: TimedDoubleSeq | None) -> CycleOutput:

@@ -78,7 +78,11 @@ class StaleWatch:
     def stale(self, now: float, max_age_s: float) -> tuple[InPort[Any], ...]:
         """The watched ports that are stale at ``now`` (empty: none). Logs an episode's start
         and end; counts the stale cycles."""
-        stale = tuple(p for p in self.ports if p.latest is not None and p.age(now) > max_age_s)
+        stale: tuple[InPort[Any], ...] = ()
+        for port in self.ports:  # InPort.age of a port that had a value, without the calls
+            latest = port.latest
+            if latest is not None and now - latest.received > max_age_s:
+                stale += (port,)
         if stale:
             self.cycles += 1
             if self.since is None:

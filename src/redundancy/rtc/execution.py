@@ -123,6 +123,11 @@ class ExecutionContext:
         """Execute one step: every component once, in order, at the step's time."""
         now = self.time_of_step(self.steps)
         self.clock.now = now
+        if self.jitter is None:  # every cycle on time: no schedules to consult
+            for component in self.components:
+                component.execute(now)
+            self._finish_step(now)
+            return
         for component, schedule in zip(self.components, self._schedules, strict=True):
             if schedule is None:
                 component.execute(now)
@@ -131,6 +136,10 @@ class ExecutionContext:
                 self.clock.now = self.time_of_step(due)
                 component.execute(self.clock.now)
             self.clock.now = now
+        self._finish_step(now)
+
+    def _finish_step(self, now: float) -> None:
+        """Count the step, call the step listeners, show the next step's time."""
         self.steps += 1
         for listener in self._listeners:
             listener(now)

@@ -65,7 +65,9 @@ class Parameter(Generic[T]):
     def __get__(self, instance: object | None, owner: type[Any] | None = None) -> T | Parameter[T]:
         if instance is None:
             return self
-        values: dict[str, Any] = instance.__dict__.setdefault(_VALUES_ATTRIBUTE, {})
+        values: dict[str, Any] | None = instance.__dict__.get(_VALUES_ATTRIBUTE)
+        if values is None:
+            return self.default
         return values.get(self.name, self.default)  # type: ignore[no-any-return]
 
     def __set__(self, instance: object, value: T) -> None:

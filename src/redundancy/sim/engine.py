@@ -235,8 +235,12 @@ class Simulator:
         """
         if not len(self._vehicle):
             raise RuntimeError("this robot's base is not set by pose (no drive, or fixed)")
-        state = np.array((x, y, theta, *velocity, *acceleration), dtype=np.float64)
-        if state.shape != (9,) or not np.all(np.isfinite(state)):
+        state = (x, y, theta, *velocity, *acceleration)
+        try:  # the common case, without an array: 9 finite numbers
+            good = len(state) == 9 and all(math.isfinite(v) for v in state)
+        except TypeError:
+            good = False
+        if not good:
             raise ValueError("vehicle pose, velocity and acceleration must be 3 finite values each")
         self._vehicle[:] = state[0:3]
         self._vehicle_vel[:] = state[3:6]
