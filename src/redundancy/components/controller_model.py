@@ -319,7 +319,7 @@ class ControllerCore:
                 self.commanded = True
             for index, goal in self.free_targets.items():
                 step = self.free_speed[index] * (dt if dt is not None else 0.0)
-                q[index] = previous[index] + float(np.clip(goal - previous[index], -step, step))
+                q[index] = previous[index] + min(max(goal - previous[index], -step), step)
         self.target = q
         dq, ddq = self.differences.update(q, dt)
         return ControllerOutput(q.copy(), dq, ddq)

@@ -493,8 +493,12 @@ class RedundancySolutionCoreComponent(Component):
             *self._collision_fields(),
         )
         for name, source in self._state_sources:
-            sample = source.latest if isinstance(source, InPort) else source.last
-            values = sample.value.data if sample is not None else None
+            if isinstance(source, InPort):
+                sample = source.latest
+                value = sample.value if sample is not None else None
+            else:
+                value = source.last_value
+            values = value.data if value is not None else None
             data += (
                 values
                 if values is not None and len(values) == self._state_sizes[name]

@@ -108,7 +108,8 @@ class OutPort(_Port, Generic[T]):
     """A data out-port carrying values of type ``T``.
 
     :attr:`last` keeps the last written sample (for loggers and tests); it costs nothing
-    extra since the value is shared by reference.
+    extra since the value is shared by reference (and the :class:`Sample` is made when it is
+    first asked for, not at every write).
     """
 
     direction = "out"
@@ -116,12 +117,34 @@ class OutPort(_Port, Generic[T]):
     def __init__(self, name: str, value_type: type[T], owner: str = "") -> None:
         super().__init__(name, value_type, owner)
         self.connectors: list[Connector[T]] = []
-        self.last: Sample[T] | None = None
+        self._last: Sample[T] | None = None
+        self._last_value: T | None = None
+        self._last_stamp = 0.0
         self.write_count = 0
+
+    @property
+    def last(self) -> Sample[T] | None:
+        """The last written sample (``received`` = ``stamp``), ``None`` before any write."""
+        last = self._last
+        if last is None and self.write_count:
+            last = self._last = Sample(self._last_value, self._last_stamp, self._last_stamp)  # type: ignore[arg-type]
+        return last
+
+    @property
+    def last_value(self) -> T | None:
+        """The value of :attr:`last` (``None`` before any write), without making a sample."""
+        return self._last_value
+
+    @property
+    def last_stamp(self) -> float:
+        """The stamp of :attr:`last` [s] (0 before any write)."""
+        return self._last_stamp
 
     def write(self, value: T, stamp: float) -> None:
         """Send ``value``, time-stamped ``stamp`` (seconds), to every connected in-port."""
-        self.last = Sample(value, stamp, stamp)
+        self._last = None
+        self._last_value = value
+        self._last_stamp = stamp
         self.write_count += 1
         for connector in self.connectors:
             connector.send(value, stamp)
@@ -207,10 +230,14 @@ class InPort(_Port, Generic[T]):
             stamp: the writer's time stamp, seconds.
             received: arrival time on the system clock, seconds.
         """
-        sample = Sample(value, stamp, received)
+        self.receive_sample(Sample(value, stamp, received))
+
+    def receive_sample(self, sample: Sample[T]) -> None:
+        """:meth:`receive` a sample already made (a connector feeding several in-ports shares
+        one; samples are immutable)."""
         self._latest = sample
         self.received_count += 1
-        if self.policy.kind == "newest":
+        if self.policy is NEWEST or self.policy.kind == "newest":
             self._new = True
             return
         if len(self._queue) == self._queue.maxlen:

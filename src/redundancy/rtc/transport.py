@@ -22,6 +22,7 @@ from typing import Any, Protocol, TypeVar
 from redundancy.rtc.clock import Clock
 from redundancy.rtc.errors import UnknownOperationError, WiringError
 from redundancy.rtc.ports import Connector, ConnectorPolicy, InPort, OutPort
+from redundancy.rtc.sample import Sample
 from redundancy.rtc.service import ProvidedService, RequiredService, ServiceChannel
 
 T = TypeVar("T")
@@ -118,8 +119,9 @@ class InProcessConnector:
     def send(self, value: Any, stamp: float) -> None:
         """Hand ``value`` to each target; arrival time is the clock's ``now`` (else ``stamp``)."""
         received = self._clock.now if self._clock is not None else stamp
+        sample = Sample(value, stamp, received)  # one for every target (immutable)
         for target in self.targets:
-            target.receive(value, stamp, received)
+            target.receive_sample(sample)
 
     def close(self) -> None:
         """Nothing to release in-process."""

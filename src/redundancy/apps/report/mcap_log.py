@@ -294,11 +294,11 @@ class McapLog:
             if port is None or port.write_count == channel.seen:
                 continue
             channel.seen = port.write_count
-            sample = port.last
-            if sample is None:
+            value = port.last_value  # port.last's, without making the sample
+            if value is None:
                 continue
-            stamp = sample.stamp
-            batch.append((channel.id, round(stamp * 1e9) if stamp > 0.0 else 0, sample.value.data))
+            stamp = port.last_stamp
+            batch.append((channel.id, round(stamp * 1e9) if stamp > 0.0 else 0, value.data))
         self._writer.add_values_batch(batch)
         self.messages += len(batch)
 
