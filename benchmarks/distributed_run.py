@@ -140,8 +140,8 @@ def measure_realtime(
     ``"supervisor"``) the CPU seconds and wall seconds of the stepping window: from the first
     poll that saw the simulator's ``q_cur_out`` (the processes stepping) to the last poll before
     they stop."""
-    from redundancy.apps.run import RunOptions, run_scenario
-    from redundancy.apps.run_distributed import DistributedRun
+    from redundancy.apps.session import RunOptions, run_scenario
+    from redundancy.apps.session.distributed import DistributedRun
 
     first: dict[str, tuple[float, float]] = {}
     last: dict[str, tuple[float, float]] = {}

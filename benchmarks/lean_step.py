@@ -210,7 +210,7 @@ class _Probe:
 
 
 def _run(scenario: str, log: bool, block: int = BLOCK) -> tuple[_Samples, dict[str, Any]]:
-    from redundancy.apps.run import RunOptions, run_scenario
+    from redundancy.apps.session import RunOptions, run_scenario
 
     probe = _Probe(block)
     with tempfile.TemporaryDirectory() as folder:
