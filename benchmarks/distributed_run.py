@@ -215,6 +215,14 @@ def realtime_section(quick: bool = False) -> list[str]:
                 f"{s['worst_overrun_ms']:.1f} ms, {share * budget_us:.0f} µs of CPU per cycle"
             )
     total = sum(c / w for c, w in window.values() if w > 0)
+    slot_us = budget_us / max(len(stats), 1)  # aligned slots: period / number of processes
+    over_slot = [
+        f"`{name}` {window[name][0] / window[name][1] * budget_us:.0f} µs"
+        for name in stats
+        if name in window
+        and window[name][1] > 0
+        and window[name][0] / window[name][1] * budget_us > slot_us
+    ]
     cpus = os.cpu_count() or 1
     steps = max((int(s["steps"]) for s in stats.values()), default=0)
     overruns = int(summary.get("overruns", 0))
@@ -242,7 +250,15 @@ def realtime_section(quick: bool = False) -> list[str]:
         f"processes together: {100 * total:.0f} % of one core ({cpus} logical CPUs). Real-time "
         f"factor {summary['realtime_factor']}; {summary.get('stale_cycles', 0)} stale core "
         f"cycles; {sum(p['passed'] for p in summary.get('phases', []))}/"
-        f"{len(summary.get('phases', []))} phases passed.",
+        f"{len(summary.get('phases', []))} phases passed. Each process steps in its slot "
+        f"of the period (`--align`: {budget_us:.0f} µs / {len(stats)} = {slot_us:.0f} µs), "
+        "and its outputs must cross a DDS hop (≈ 0.12 ms median over loopback, issue 5) "
+        "before the next slot: "
+        + (
+            "CPU per cycle above the slot: " + ", ".join(over_slot) + "."
+            if over_slot
+            else "every process's CPU per cycle fits its slot."
+        ),
         "",
         f"Goal: real time kept with no overrun in {REALTIME_CYCLES} cycles at "
         f"{period * 1e3:g} ms: **{'met' if kept else 'NOT met'}** ({overruns} overruns in "
