@@ -310,6 +310,7 @@ def section(quick: bool = False) -> list[str]:
     whole_off = _us(_per_step(off), "median")
     whole_on = _us(_per_step(on), "median") + close_us
     log_extra = whole_on / whole_off - 1.0
+    log_share = (_us(on.log, "median") + close_us) / whole_off  # within the run, less noisy
     lines = [
         *table(["measurement", "median µs", "mean µs", "calls"], rows),
         "",
@@ -320,7 +321,11 @@ def section(quick: bool = False) -> list[str]:
         f"{whole_off:.1f} µs (median) without, {whole_on:.1f} µs with the log "
         f"(its `close` {on.close_ns * 1e-6:.0f} ms "
         f"spread over the {steps_on} steps: {close_us:.1f} µs): **+{100 * log_extra:.1f} %** "
-        f"(goal ≤ {100 * LOG_GOAL:g} %: **{'met' if log_extra <= LOG_GOAL else 'NOT met'}**).",
+        f"(goal ≤ {100 * LOG_GOAL:g} %: **{'met' if log_extra <= LOG_GOAL else 'NOT met'}**); "
+        f"measured within the run (the log's median `__call__` plus its `close` per step, over "
+        f"the whole step without it): **+{100 * log_share:.1f} %** "
+        f"(**{'met' if log_share <= LOG_GOAL else 'NOT met'}**). The two runs differ by more "
+        "than the log costs when the machine is loaded: the second figure is the steadier one.",
         f"- replayed commands bit-identical to the system's: "
         f"{len(off.execute_alone) + len(on.execute_alone) - off.mismatches - on.mismatches} of "
         f"{len(off.execute_alone) + len(on.execute_alone)}; {steps_off} + {steps_on} steps; "

@@ -9,7 +9,8 @@ same records — magic, header, schemas and channels in the first chunk, metadat
 with their uncompressed CRC, one message index per channel and chunk, data end, and the summary:
 schemas, channels, statistics, chunk indexes, metadata indexes, summary offsets, the footer with
 its CRC — but packs a message record (and, for a port value, its CDR payload) with one
-``struct.pack`` into the open chunk, and its index entry into a list. Every record but the
+``struct.pack`` into the open chunk, and its index entry into a flat ``array`` (no object per
+message for the garbage collector to track until the chunk is written). Every record but the
 message is encoded by the ``mcap`` package's own record classes.
 
 Times are nanoseconds (``log_time``, ``publish_time``), as in MCAP.
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import struct
 import zlib
+from array import array
 from typing import IO
 
 import zstandard
@@ -72,7 +74,7 @@ class LeanWriter:
         self._stream = stream
         self._chunk_size = chunk_size
         self._chunk = bytearray()
-        self._indexes: dict[int, list[tuple[int, int]]] = {}
+        self._indexes: dict[int, array[int]] = {}  # per channel: log time, offset, …
         self._chunk_messages = 0
         self._chunk_start = 0
         self._chunk_end = 0
@@ -127,8 +129,9 @@ class LeanWriter:
     def _index(self, channel_id: int, log_time: int, offset: int) -> None:
         index = self._indexes.get(channel_id)
         if index is None:
-            index = self._indexes[channel_id] = []
-        index.append((log_time, offset))
+            index = self._indexes[channel_id] = array("Q")
+        index.append(log_time)
+        index.append(offset)
         self._counts[channel_id] += 1
         if self._chunk_messages == 0:
             self._chunk_start = self._chunk_end = log_time
@@ -192,8 +195,9 @@ class LeanWriter:
             )  # fmt: skip
             index = indexes.get(channel_id)
             if index is None:
-                index = indexes[channel_id] = []
-            index.append((stamp, offset))
+                index = indexes[channel_id] = array("Q")
+            index.append(stamp)  # flat numbers, no tuple per message: nothing for the
+            index.append(offset)  # garbage collector to track until the chunk is written
             counts[channel_id] += 1
             if stamp < start:
                 start = stamp
@@ -227,7 +231,8 @@ class LeanWriter:
         indexes = bytearray()
         for channel_id, entries in self._indexes.items():
             offsets[channel_id] = position + len(indexes)
-            indexes += _records(MessageIndex(channel_id=channel_id, records=entries))
+            pairs = list(zip(entries[0::2], entries[1::2], strict=True))
+            indexes += _records(MessageIndex(channel_id=channel_id, records=pairs))
         self._stream.write(indexes)
         self._chunk_indexes.append(
             ChunkIndex(
