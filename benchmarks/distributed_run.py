@@ -215,14 +215,23 @@ def realtime_section(quick: bool = False) -> list[str]:
                 f"{s['worst_overrun_ms']:.1f} ms, {share * budget_us:.0f} µs of CPU per cycle"
             )
     total = sum(c / w for c, w in window.values() if w > 0)
-    slot_us = budget_us / max(len(stats), 1)  # aligned slots: period / number of processes
+    from redundancy.apps.session.distributed import SAMPLE_SLOTS
+
+    starts = sorted(SAMPLE_SLOTS.values())
+    width = {  # each process's slot: from its start to the next one's (wrapping) [µs]
+        kind: ((starts[(starts.index(f) + 1) % len(starts)] - f) % 1.0 or 1.0) * budget_us
+        for kind, f in SAMPLE_SLOTS.items()
+    }
     over_slot = [
-        f"`{name}` {window[name][0] / window[name][1] * budget_us:.0f} µs"
+        f"`{name}` {window[name][0] / window[name][1] * budget_us:.0f} µs in a "
+        f"{width[name]:.0f} µs slot"
         for name in stats
         if name in window
+        and name in width
         and window[name][1] > 0
-        and window[name][0] / window[name][1] * budget_us > slot_us
+        and window[name][0] / window[name][1] * budget_us > width[name]
     ]
+    slots_text = ", ".join(f"{k} {v:.0f} µs" for k, v in width.items())
     cpus = os.cpu_count() or 1
     steps = max((int(s["steps"]) for s in stats.values()), default=0)
     overruns = int(summary.get("overruns", 0))
@@ -251,9 +260,8 @@ def realtime_section(quick: bool = False) -> list[str]:
         f"factor {summary['realtime_factor']}; {summary.get('stale_cycles', 0)} stale core "
         f"cycles; {sum(p['passed'] for p in summary.get('phases', []))}/"
         f"{len(summary.get('phases', []))} phases passed. Each process steps in its slot "
-        f"of the period (`--align`: {budget_us:.0f} µs / {len(stats)} = {slot_us:.0f} µs), "
-        "and its outputs must cross a DDS hop (≈ 0.12 ms median over loopback, issue 5) "
-        "before the next slot: "
+        f"of the period (`--align`, `SAMPLE_SLOTS`: {slots_text}), and its outputs must cross "
+        "a DDS hop (≈ 0.12 ms median over loopback, issue 5) before the next process's slot: "
         + (
             "CPU per cycle above the slot: " + ", ".join(over_slot) + "."
             if over_slot
