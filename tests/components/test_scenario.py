@@ -13,10 +13,10 @@ import pinocchio as pin
 import pytest
 
 import redundancy as rd
+from redundancy.components.ports import port_catalog
 from redundancy.components.quintic import quintic_blend
 from redundancy.components.scenario import (
     ROTATION_INPUT_TOLERANCE,
-    Reference,
     Scenario,
     ScenarioError,
     bundled_scenarios,
@@ -25,10 +25,11 @@ from redundancy.components.scenario import (
     parse_scenario,
     rpy_to_matrix,
 )
+from redundancy.components.scenario_model import Reference
 from redundancy.components.scenario_plan import PlannedPhase, compile_plan
 from redundancy.components.scenario_schema import schema
 from redundancy.kinematics import Kinematics
-from redundancy.model.ports import final_target_to_pose, port_catalog
+from redundancy.model.ports import final_target_to_pose
 
 DATA = Path(__file__).parent / "data"
 RIGHT, LEFT, DUAL = rd.RightLeft.RIGHT, rd.RightLeft.LEFT, rd.RightLeft.DUAL

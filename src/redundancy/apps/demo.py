@@ -28,7 +28,7 @@ import time
 from fractions import Fraction
 from typing import TYPE_CHECKING, Protocol, TextIO
 
-from redundancy.apps.arguments import positive_float
+from redundancy.apps.arguments import add_robot_option, positive_float
 
 if TYPE_CHECKING:
     import numpy as np
@@ -62,13 +62,7 @@ class Writer(Protocol):
 
 def configure(parser: argparse.ArgumentParser) -> None:
     """Options of ``redundancy demo``."""
-    parser.add_argument(
-        "--robot",
-        default="smartpal5",
-        metavar="NAME|FILE",
-        help="a shipped robot (smartpal5, tiago_dual, pr2, tiago_pro) or a robot file "
-        "(default: smartpal5)",
-    )
+    add_robot_option(parser, "smartpal5", "default: smartpal5")
     parser.add_argument(
         "--duration",
         type=positive_float,
@@ -305,7 +299,7 @@ def print_closed_loop(
     import redundancy as rd
     from redundancy.components.quintic import quintic_blend
     from redundancy.kinematics import Kinematics
-    from redundancy.model.ports import port_catalog, poses_to_port
+    from redundancy.model.ports import module_ports, poses_to_port
 
     core = rd.RedundancySolutionCore(period=period, robot=robot)
     reply = core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
@@ -319,7 +313,7 @@ def print_closed_loop(
 
     kin = Kinematics(robot)
     kin.update(q_port * robot.to_si)
-    layout = port_catalog(robot).layout("RedundancySolutionCore", "xyzR_in")
+    layout = module_ports(robot)["xyzR_in"]
     start = kin.control_point.copy()
     goal = start.copy()
     dx, dy, dz = (v * 1e-3 for v in HAND_SHIFT_MM)

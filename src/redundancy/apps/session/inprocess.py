@@ -198,18 +198,12 @@ class InProcessSession(Report):
         if out is None or not self.options.log:
             return None
         from redundancy.apps.report.mcap_log import McapLog
-        from redundancy.model.ports import port_catalog
+        from redundancy.components.ports import port_catalog
 
         log = McapLog(
             out / "log.mcap",
             self.system,
-            metadata={
-                "robot": self.robot.name,
-                "robot_file": str(self.robot.source),
-                "scenario": str(self.scenario.file),
-                "control_period_s": repr(self.period_s),
-                "transport": self.transport,
-            },
+            metadata=self.log_metadata(),
             catalog=port_catalog(self.robot),
             layouts=extra_layouts(self.system.components, self.robot),
         )

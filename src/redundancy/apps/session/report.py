@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from redundancy.apps.session.options import Echo, RunOptions
+from redundancy.components.names import ComponentType
 
 if TYPE_CHECKING:
     from redundancy.apps.report.metrics import PhaseInfo, PhaseResult, RunData
@@ -151,6 +152,17 @@ class Report:
         summary["wall_total_s"] = round(time.perf_counter() - self.wall_start, 3)
         write_summary(out / "summary.json", summary)
 
+    def log_metadata(self) -> dict[str, str]:
+        """The metadata every session writes into ``log.mcap``: the robot, its file, the
+        scenario file, the control period [s] and the transport."""
+        return {
+            "robot": self.robot.name,
+            "robot_file": str(self.robot.source),
+            "scenario": str(self.scenario.file),
+            "control_period_s": repr(self.period_s),
+            "transport": self.transport,
+        }
+
     def video_settings(self) -> Any:
         from redundancy.apps.report.video import VideoSettings
 
@@ -236,9 +248,9 @@ def extra_layouts(components: Sequence[Component], robot: Any = None) -> dict[st
     from redundancy.components.simulator import SimulatorComponent
 
     kinds = {
-        RedundancySolutionCoreComponent: "RedundancySolutionCore",
-        Planner: "Planner",
-        SimulatorComponent: "Simulator",
+        RedundancySolutionCoreComponent: ComponentType.CORE,
+        Planner: ComponentType.PLANNER,
+        SimulatorComponent: ComponentType.SIMULATOR,
     }
     types = {c.name: kind for c in components for cls, kind in kinds.items() if isinstance(c, cls)}
     return layouts_by_type(types, robot)
@@ -253,11 +265,11 @@ def layouts_by_type(types: Mapping[str, str], robot: Any = None) -> dict[str, An
 
     layouts: dict[str, Any] = {}
     for name, kind in types.items():
-        if kind == "RedundancySolutionCore":
+        if kind == ComponentType.CORE:
             layouts[f"{name}.state_out"] = state_layout(robot).layout
-        elif kind == "Planner":
+        elif kind == ComponentType.PLANNER:
             layouts[f"{name}.phase_out"] = PHASE_LAYOUT
-        elif kind == "Simulator":
+        elif kind == ComponentType.SIMULATOR:
             layouts[f"{name}.vehicle_out"] = VEHICLE_LAYOUT
     return layouts
 

@@ -32,6 +32,7 @@ overrides work as above.
 
 from __future__ import annotations
 
+import abc
 import logging
 import math
 import threading
@@ -42,15 +43,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.components.names import ComponentType
+from redundancy.components.ports import port_catalog
 from redundancy.core import RedundancySolutionCore
 from redundancy.core.types import ReturnCode, ReturnID
 from redundancy.model import RobotDescription
-from redundancy.model.ports import (
-    PortLayout,
-    port_catalog,
-    poses_from_port,
-    poses_to_port,
-)
+from redundancy.model.ports import PortLayout, poses_from_port, poses_to_port
 from redundancy.rtc import (
     Component,
     ComponentState,
@@ -83,7 +81,7 @@ __all__ = ["CoreOnlySession", "OperatorComponent", "SampleSystemSession"]
 FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
-CORE = "RedundancySolutionCore"
+CORE = ComponentType.CORE
 OPERATOR = "Viewer"
 """Name of the :class:`OperatorComponent` in the system."""
 MOTION_PERIOD_S = 8.0
@@ -248,7 +246,38 @@ class _Built:
     lag_s: float = 0.0  # how far the scenario's clock is behind the system's
 
 
-class SampleSystemSession(ViewerSession):
+class _SteppedSession(ViewerSession):
+    """A live in-process session stepped by a :class:`~.session.RealTimeStepper`: subclasses
+    set ``_lock``, ``_stepper`` and ``_playing_at_start`` and implement ``_step``."""
+
+    _lock: threading.RLock
+    _stepper: RealTimeStepper
+    _playing_at_start: bool
+
+    @abc.abstractmethod
+    def _step(self) -> None:
+        """One step (called with ``_lock`` held)."""
+
+    def step(self, n: int = 1) -> None:
+        """Run ``n`` steps now (tests and scripts; safe while the background thread runs)."""
+        for _ in range(n):
+            with self._lock:
+                self._step()
+
+    def start(self) -> None:
+        self._stepper.start(self._playing_at_start)
+
+    def close(self) -> None:
+        self._stepper.stop()
+
+    def play(self) -> None:
+        self._stepper.play()
+
+    def pause(self) -> None:
+        self._stepper.pause()
+
+
+class SampleSystemSession(_SteppedSession):
     """The sample system of ``redundancy run``, in this process, stepped in real time.
 
     Args:
@@ -372,17 +401,8 @@ class SampleSystemSession(ViewerSession):
             ),
         )
 
-    def step(self, n: int = 1) -> None:
-        """Run ``n`` steps now (tests and scripts; safe while the background thread runs)."""
-        for _ in range(n):
-            with self._lock:
-                self._step()
-
-    def start(self) -> None:
-        self._stepper.start(self._playing_at_start)
-
     def close(self) -> None:
-        self._stepper.stop()
+        super().close()
         with self._lock:
             self._deactivate(self._built)
 
@@ -392,12 +412,6 @@ class SampleSystemSession(ViewerSession):
             built.context.deactivate()
         except Exception:  # a component failing on the way out must not stop the viewer
             logger.exception("viewer: deactivating the system failed")
-
-    def play(self) -> None:
-        self._stepper.play()
-
-    def pause(self) -> None:
-        self._stepper.pause()
 
     def restart(self) -> None:
         with self._lock:
@@ -517,7 +531,7 @@ class SampleSystemSession(ViewerSession):
             self._built.operator.overrides.set_axes(values, self._current_axes())
 
 
-class CoreOnlySession(ViewerSession):
+class CoreOnlySession(_SteppedSession):
     """The core alone in the closed loop ``q_ref_out`` → ``q_cur_in`` (module documentation).
 
     Args:
@@ -593,24 +607,6 @@ class CoreOnlySession(ViewerSession):
             self._q = np.array(out.q_ref_out)
         self._history.append(now, hand_errors(self._layout_xyzr, x_in, out.xyzR_out))
         self._t += self.period_s
-
-    def step(self, n: int = 1) -> None:
-        """Run ``n`` steps now (tests and scripts)."""
-        for _ in range(n):
-            with self._lock:
-                self._step()
-
-    def start(self) -> None:
-        self._stepper.start(self._playing_at_start)
-
-    def close(self) -> None:
-        self._stepper.stop()
-
-    def play(self) -> None:
-        self._stepper.play()
-
-    def pause(self) -> None:
-        self._stepper.pause()
 
     def restart(self) -> None:
         with self._lock:
