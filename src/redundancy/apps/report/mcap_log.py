@@ -39,13 +39,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
-from mcap.writer import CompressionType, Writer
-
 from redundancy._closing import Closing
 from redundancy.components.ports import PortCatalog, port_catalog
 from redundancy.model.ports import PortLayout
 from redundancy.rtc import OutPort, System, SystemDescription
 from redundancy.rtc.dds.naming import data_topic, ros_name
+
+from .mcap_writer import LeanWriter
 
 __all__ = [
     "FLOAT64_MULTIARRAY",
@@ -187,8 +187,7 @@ class McapLog(Closing):
         ros_topic(namespace, "C", "p")  # an invalid namespace fails here, before any file
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._stream: IO[bytes] = self.path.open("wb")
-        self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
-        self._writer.start(profile="ros2", library="redundancy")
+        self._writer = LeanWriter(self._stream, profile="ros2", library="redundancy")
         if metadata:
             self._writer.add_metadata("run", dict(metadata))
         self._catalog = catalog if catalog is not None else port_catalog()
@@ -284,25 +283,25 @@ class McapLog(Closing):
         :meth:`of_ports`)."""
         channel = self._by_path[port]
         stamp = _ns(stamp_s)
-        self._writer.add_message(channel.id, stamp, encode_values(tuple(values)), stamp)
+        self._writer.add_values(channel.id, stamp, tuple(values))
         self.messages += 1
 
     def __call__(self, now: float) -> None:
         """Log every out-port written since the last call (``now`` [s] is not used: each
         message carries its own stamp)."""
-        add = self._writer.add_message
+        batch: list[tuple[int, int, tuple[float, ...]]] = []
         for channel in self._channels:
             port = channel.port
             if port is None or port.write_count == channel.seen:
                 continue
             channel.seen = port.write_count
-            sample = port.last
-            if sample is None:
+            value = port.last_value  # port.last's, without making the sample
+            if value is None:
                 continue
-            value = sample.value
-            stamp = _ns(sample.stamp)
-            add(channel.id, stamp, encode_values(value.data), stamp)
-            self.messages += 1
+            stamp = port.last_stamp
+            batch.append((channel.id, round(stamp * 1e9) if stamp > 0.0 else 0, value.data))
+        self._writer.add_values_batch(batch)
+        self.messages += len(batch)
 
     def event(self, component: str, name: str, payload: Mapping[str, Any], now: float) -> None:
         """Write ``payload`` as JSON in a ``std_msgs/msg/String`` on the topic
@@ -327,7 +326,7 @@ class McapLog(Closing):
         """Finish the file (summary and index); further calls do nothing."""
         if not self._closed:
             self._closed = True
-            self._writer.finish()  # type: ignore[no-untyped-call]
+            self._writer.finish()
             self._stream.close()
 
 
