@@ -61,7 +61,9 @@ def child() -> Iterator[Callable[..., Any]]:
     waits until it is ready; every child is stopped (then killed) at the end of the test."""
     started: list[tuple[Any, Any]] = []
 
-    def start(target: Callable[..., None], *args: Any, timeout_s: float = 20.0) -> Any:
+    def start(target: Callable[..., None], *args: Any, timeout_s: float = 60.0) -> Any:
+        # a bound for a loaded machine: a spawned child imports numpy, numba, DDS (20 s once ran
+        # out at load 15)
         ready, stop = SPAWN.Event(), SPAWN.Event()
         process = SPAWN.Process(target=target, args=(*args, ready, stop), daemon=True)
         process.start()

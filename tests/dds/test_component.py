@@ -138,7 +138,7 @@ def test_a_duration_ends_the_process(domain: int, namespace: str) -> None:
     command = distributed.component_command(
         TOY_SYSTEM, "Relay", namespace=namespace, duration_s=0.3, imports=IMPORTS
     )
-    done = subprocess.run(command, env=_env(), cwd=ROOT, capture_output=True, timeout=30)
+    done = subprocess.run(command, env=_env(), cwd=ROOT, capture_output=True, timeout=6 * LOADED_S)
     assert done.returncode == 0, done.stderr.decode()
     assert b"stopped after its duration: 30 steps" in done.stderr
 
@@ -150,7 +150,7 @@ def test_the_start_barrier_waits_then_starts_or_stops(
     alone = distributed.component_command(
         TOY_SYSTEM, "Relay", namespace=namespace, duration_s=0.1, imports=IMPORTS, wait_peers_s=0.5
     )
-    done = subprocess.run(alone, env=_env(), cwd=ROOT, capture_output=True, timeout=30)
+    done = subprocess.run(alone, env=_env(), cwd=ROOT, capture_output=True, timeout=6 * LOADED_S)
     assert done.returncode == 0, done.stderr.decode()
     warning = done.stderr.decode()
     assert "starting after 0.5 s without" in warning
@@ -163,11 +163,12 @@ def test_the_start_barrier_waits_then_starts_or_stops(
     process = subprocess.Popen(waiting, env=_env(), cwd=ROOT, stderr=subprocess.PIPE)
     try:
         state = dds.observe(f"Relay.{STATE_PORT}")
-        assert dds.wait_until(lambda: state.latest is not None, 15)
+        # bounds for a loaded machine (the process imports everything first; 15 s once ran out)
+        assert dds.wait_until(lambda: state.latest is not None, 6 * LOADED_S)
         assert state.latest.value.data[0] == STATE_CODES[ComponentState.INACTIVE]
         started = time.monotonic()
         process.send_signal(signal.SIGTERM)
-        assert process.wait(5) == 0
+        assert process.wait(LOADED_S) == 0
         assert time.monotonic() - started < LOADED_S
     finally:
         if process.poll() is None:
