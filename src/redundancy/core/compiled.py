@@ -17,7 +17,7 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 from ..kinematics.distance import collision_distances, distance_rows
-from ..kinematics.kernels import assemble, forward, gather_placements
+from ..kinematics.kernels import log3, update_kinematics
 from ..solver.compiled import solve_step_compiled
 from ..solver.differential import drive_columns, drive_step
 from ..solver.limit_avoidance import preferred_step
@@ -29,7 +29,6 @@ __all__ = [
     "compiled_cycle",
     "inputs_look_valid",
     "limit_command",
-    "log3",
     "packed_cycle",
     "packed_values",
     "values_at",
@@ -37,95 +36,9 @@ __all__ = [
 
 
 @njit(cache=True)
-def log3(R: np.ndarray, out: np.ndarray) -> None:
-    """Rotation vector (rad) of the rotation matrix ``R`` (the inverse of Rodrigues' formula)."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    c = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
-    theta = math.acos(c)
-    v0, v1, v2 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
-    if theta < 1e-6:
-        f = 0.5 + theta * theta / 12.0
-        out[0], out[1], out[2] = f * v0, f * v1, f * v2
-    elif theta < math.pi - 1e-4:
-        f = theta / (2.0 * math.sin(theta))
-        out[0], out[1], out[2] = f * v0, f * v1, f * v2
-    else:  # near π: the axis from the symmetric part
-        d = np.array([R[0, 0], R[1, 1], R[2, 2]])
-        i = int(np.argmax(d))
-        a = np.zeros(3)
-        a[i] = math.sqrt(max(0.0, (d[i] - c) / (1.0 - c)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        a[j] = (R[j, i] + R[i, j]) / (2.0 * (1.0 - c) * a[i])
-        a[k] = (R[k, i] + R[i, k]) / (2.0 * (1.0 - c) * a[i])
-        sgn = 1.0 if (a[0] * v0 + a[1] * v1 + a[2] * v2) >= 0.0 else -1.0
-        n = math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
-        for m in range(3):
-            out[m] = sgn * theta * a[m] / n
-
-
-@njit(cache=True)
 def _smoothstep(value: float, off: float, on: float) -> float:
     t = min(1.0, max(0.0, (value - off) / (on - off)))
     return t * t * (3.0 - 2.0 * t)
-
-
-@njit(cache=True)
-def _kinematics(x_virtual, K, B):  # type: ignore[no-untyped-def]
-    (
-        jparent,
-        jplacement,
-        jtype,
-        jaxis,
-        jsrc,
-        jcoef,
-        jv,
-        joint_ids,
-        support,
-        src,
-        vidx,
-        coef,
-        trunk_local,
-        down,
-        hand_local,
-        offset,
-        r_kind,
-        r_index,
-        r_column,
-        active,
-    ) = K
-    (oMi, Jc, P, cp, cpJ, points, psi, psiJ, psidef, psimeas, r, Jr, J6, dS, dE, dW, dg) = B
-    forward(x_virtual, active, jparent, jplacement, jtype, jaxis, jsrc, jcoef, jv, oMi, Jc)
-    gather_placements(oMi, joint_ids, P)
-    assemble(
-        Jc,
-        P,
-        support,
-        src,
-        vidx,
-        coef,
-        trunk_local,
-        down,
-        hand_local,
-        offset,
-        x_virtual,
-        r_kind,
-        r_index,
-        r_column,
-        cp,
-        cpJ,
-        points,
-        psi,
-        psiJ,
-        psidef,
-        psimeas,
-        r,
-        Jr,
-        J6,
-        dS,
-        dE,
-        dW,
-        dg,
-    )
 
 
 @njit(cache=True)
@@ -218,7 +131,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
     x_virtual = _in_original(q_odom, vehicle_slots, frame)
     vs0, vs1 = vehicle_slots[0], vehicle_slots[1]
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
-    _kinematics(x_virtual, K, B)
+    update_kinematics(x_virtual, K, B)
     cJ, cb, mc = collision_constraints(K, B, Col, dt)
     x = np.empty(n)
     for i in range(n):
@@ -394,7 +307,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
             for i in range(n):
                 y[active[i]] += dx[i]
             psi_c[:] = psi
-            _kinematics(y, K, C)
+            update_kinematics(y, K, C)
             ok = True
             for a in range(n_arms):
                 if not sw_on[a] or not defined_c[a]:
@@ -485,7 +398,7 @@ def values_at(q_port, K, B, C, S, par, xyzr_out, redun_out):  # type: ignore[no-
     to_si, vehicle_slots = par[0][0], par[0][1]
     x_virtual = _in_original(q_port * to_si, vehicle_slots, S[0])
     C[6][:] = B[6]
-    _kinematics(x_virtual, K, C)
+    update_kinematics(x_virtual, K, C)
     _report(C[3], C[10], par[0][3], xyzr_out, redun_out)
 
 

@@ -5,7 +5,7 @@ Everything is SI (m, rad) over the virtual model; the vehicle coordinates are in
 targets are expressed in (O). One iteration:
 
 1. forward kinematics, control-point poses and Jacobians, swivel angles (the control cycle's
-   kernels, :func:`redundancy.core.compiled._kinematics`);
+   kernels, :func:`redundancy.kinematics.kernels.update_kinematics`);
 2. the error e: for each controlled hand ``[p* − p; log(R* Rᵀ)]`` (world axes), for each held
    elbow ``remainder(ψ* − ψ, 2π)``; done when every hand is within ``tol_pos`` [m] and
    ``tol_rot`` [rad] and every elbow within ``tol_rot``;
@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
-from ..core.compiled import _kinematics, log3
+from ..kinematics.kernels import log3, update_kinematics
 from ..solver.compiled import _cholesky_solve
 
 __all__ = ["descend"]
@@ -121,7 +121,7 @@ def descend(  # type: ignore[no-untyped-def]
     x = np.empty(n)
     history = np.full(STALL_WINDOW, np.inf)
     for it in range(max_iterations + 1):
-        _kinematics(x_virtual, K, B)
+        update_kinematics(x_virtual, K, B)
         m = _errors(cp, psi, psidef, hand_on, targets, elbow_on, elbow_goal, e, worst)
         if worst[0] <= tol_pos and worst[1] <= tol_rot and worst[2] <= tol_rot:
             return True, it

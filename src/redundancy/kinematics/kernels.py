@@ -17,7 +17,15 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 
-__all__ = ["SWIVEL_MIN_A", "SWIVEL_MIN_B", "assemble", "config_from_active", "swivel_angle"]
+__all__ = [
+    "SWIVEL_MIN_A",
+    "SWIVEL_MIN_B",
+    "assemble",
+    "config_from_active",
+    "log3",
+    "swivel_angle",
+    "update_kinematics",
+]
 
 SWIVEL_MIN_A = 1e-4  # below this |a| (sine of the S–W / g angle) ψ is undefined
 SWIVEL_MIN_B = 1e-5  # m; below this |b| (elbow distance from the S–W line) ψ is undefined
@@ -315,3 +323,93 @@ def forward(
 def gather_placements(oMi: np.ndarray, ids: np.ndarray, P: np.ndarray) -> None:
     for i in range(ids.shape[0]):
         P[i] = oMi[ids[i]]
+
+
+@njit(cache=True)
+def log3(R: np.ndarray, out: np.ndarray) -> None:
+    """Rotation vector (rad) of the rotation matrix ``R`` (the inverse of Rodrigues' formula)."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    c = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
+    theta = math.acos(c)
+    v0, v1, v2 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
+    if theta < 1e-6:
+        f = 0.5 + theta * theta / 12.0
+        out[0], out[1], out[2] = f * v0, f * v1, f * v2
+    elif theta < math.pi - 1e-4:
+        f = theta / (2.0 * math.sin(theta))
+        out[0], out[1], out[2] = f * v0, f * v1, f * v2
+    else:  # near π: the axis from the symmetric part
+        d = np.array([R[0, 0], R[1, 1], R[2, 2]])
+        i = int(np.argmax(d))
+        a = np.zeros(3)
+        a[i] = math.sqrt(max(0.0, (d[i] - c) / (1.0 - c)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        a[j] = (R[j, i] + R[i, j]) / (2.0 * (1.0 - c) * a[i])
+        a[k] = (R[k, i] + R[i, k]) / (2.0 * (1.0 - c) * a[i])
+        sgn = 1.0 if (a[0] * v0 + a[1] * v1 + a[2] * v2) >= 0.0 else -1.0
+        n = math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
+        for m in range(3):
+            out[m] = sgn * theta * a[m] / n
+
+
+@njit(cache=True)
+def update_kinematics(x_virtual, K, B):  # type: ignore[no-untyped-def]
+    """The whole compiled kinematics at ``x_virtual`` (SI): forward kinematics, placements and
+    the assembled control points, Jacobians, swivel angles and redundant coordinates, written
+    into the buffers ``B`` from the tables ``K`` (tuples in the order of
+    :data:`~redundancy.kinematics.kinematics.COMPILED_TABLES` and ``COMPILED_BUFFERS``)."""
+    (
+        jparent,
+        jplacement,
+        jtype,
+        jaxis,
+        jsrc,
+        jcoef,
+        jv,
+        joint_ids,
+        support,
+        src,
+        vidx,
+        coef,
+        trunk_local,
+        down,
+        hand_local,
+        offset,
+        r_kind,
+        r_index,
+        r_column,
+        active,
+    ) = K
+    (oMi, Jc, P, cp, cpJ, points, psi, psiJ, psidef, psimeas, r, Jr, J6, dS, dE, dW, dg) = B
+    forward(x_virtual, active, jparent, jplacement, jtype, jaxis, jsrc, jcoef, jv, oMi, Jc)
+    gather_placements(oMi, joint_ids, P)
+    assemble(
+        Jc,
+        P,
+        support,
+        src,
+        vidx,
+        coef,
+        trunk_local,
+        down,
+        hand_local,
+        offset,
+        x_virtual,
+        r_kind,
+        r_index,
+        r_column,
+        cp,
+        cpJ,
+        points,
+        psi,
+        psiJ,
+        psidef,
+        psimeas,
+        r,
+        Jr,
+        J6,
+        dS,
+        dE,
+        dW,
+        dg,
+    )
