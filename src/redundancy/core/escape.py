@@ -19,7 +19,7 @@ Three parts:
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numba import njit
@@ -30,11 +30,20 @@ from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
 from .types import Mode, RightLeft
 
 if TYPE_CHECKING:
-    from .core import RedundancySolutionCore
+    from ..kinematics import Kinematics, OriginalFrame
+    from ..model import RobotDescription
+    from ..model.ports import PortLayout
+    from .config import CoreConfig
+    from .plan import CyclePlan
 
 __all__ = [
-    "EscapeMonitor", "attraction_step", "attraction_step_reference", "drive_goal", "track",
-]  # fmt: skip
+    "EscapeHost",
+    "EscapeMonitor",
+    "attraction_step",
+    "attraction_step_reference",
+    "drive_goal",
+    "track",
+]
 
 STALLED = 1  # track(): a stall (no progress at a singularity) was detected at this cycle
 SLOW = 2  # track(): the error drops too slowly to reach the tolerance within the horizon
@@ -267,12 +276,40 @@ def attraction_step(
         p[i] += d[i]
 
 
+class EscapeHost(Protocol):
+    """What the monitor reads and writes of its core (:class:`~.core.RedundancySolutionCore`):
+    its configuration, kinematics and plan, the escape's workspace fields (``_escape_arm``,
+    ``_escape_goal``) and what the IK goal is solved from."""
+
+    config: CoreConfig
+    kinematics: Kinematics
+    period: float
+    robot: RobotDescription
+    _plan: CyclePlan
+    _escape_arm: np.ndarray
+    _escape_goal: np.ndarray
+    _velocity: np.ndarray
+    _differential: bool
+    _vehicle: tuple[int, int, int]
+    _layout_xyzr_out: PortLayout
+    _held_pose: np.ndarray
+    _held_swivel: np.ndarray
+    _selection: dict[str, bool]
+    _axis_column: dict[str, int | None]
+    _frame: OriginalFrame
+
+    @property
+    def mode(self) -> Mode: ...
+
+    def _active_in_original(self, q_port: np.ndarray) -> np.ndarray: ...
+
+
 class EscapeMonitor:
     """The escape state machine of one core (see the module). The core calls :meth:`before`
     ahead of an escaping cycle, :meth:`after` after every valid cycle and :meth:`cancel` at
     every service call."""
 
-    def __init__(self, core: RedundancySolutionCore) -> None:
+    def __init__(self, core: EscapeHost) -> None:
         cfg = core.config
         self.core = core
         n_arms = core.kinematics.n_arms
