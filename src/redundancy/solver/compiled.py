@@ -19,6 +19,7 @@ __all__ = ["damped_pinv", "solve_step_compiled"]
 
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # as in .step
+DUAL_TOL = 1e-15  # as in .step
 
 
 @njit(cache=True)
@@ -126,21 +127,127 @@ def _two_level(
 
 
 @njit(cache=True)
+def level0_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
+    """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ, H = J₀J₀ᵀ + μI (see :func:`.step.level0_multipliers`:
+    the same exact active set, in the same order)."""
+    m = e0.shape[0]
+    lam = _cholesky_solve(H, e0.reshape((m, 1))).reshape(m)
+    positive = True
+    for i in range(m):
+        if not lam[i] > 0.0:
+            positive = False
+    if positive:
+        return lam
+    lam = np.zeros(m)
+    free = np.zeros(m, dtype=np.bool_)
+    for _ in range(3 * m + 1):
+        best = -np.inf
+        j = -1
+        for i in range(m):
+            if not free[i]:
+                w = e0[i] - np.dot(H[i], lam)
+                if w > best:
+                    best = w
+                    j = i
+        if j < 0 or best <= DUAL_TOL:
+            break
+        free[j] = True
+        for _ in range(3 * m + 1):
+            idx = np.flatnonzero(free)
+            p = idx.shape[0]
+            Hs = np.empty((p, p))
+            es = np.empty((p, 1))
+            for r in range(p):
+                es[r, 0] = e0[idx[r]]
+                for c in range(p):
+                    Hs[r, c] = H[idx[r], idx[c]]
+            zs = _cholesky_solve(Hs, es)
+            z = np.zeros(m)
+            positive = True
+            for r in range(p):
+                z[idx[r]] = zs[r, 0]
+                if not zs[r, 0] > 0.0:
+                    positive = False
+            if positive:
+                lam = z
+                break
+            alpha = 1.0
+            block = -1
+            for r in range(p):
+                i = idx[r]
+                if z[i] <= 0.0:
+                    ratio = lam[i] / (lam[i] - z[i]) if lam[i] > z[i] else 0.0
+                    if ratio < alpha or block < 0:
+                        alpha = ratio
+                        block = i
+            lam = lam + alpha * (z - lam)
+            for r in range(p):
+                i = idx[r]
+                if i == block or lam[i] <= DUAL_TOL:
+                    free[i] = False
+                    lam[i] = 0.0
+    return lam
+
+
+@njit(cache=True)
 def _three_level(
     J0: np.ndarray,
     e0: np.ndarray,
+    pinned: np.ndarray,
     J1: np.ndarray,
     e1: np.ndarray,
     J2: np.ndarray,
     e2: np.ndarray,
     thr: float,
     lmax: float,
-) -> tuple[np.ndarray, float]:
-    """Level 0 (collision rows, non-empty) above levels 1 and 2 (see :mod:`.step`)."""
-    k = J0.shape[1]
-    P0, condition, _ = damped_pinv(J0, thr, lmax)
-    y = P0 @ e0
-    N = np.eye(k) - P0 @ J0
+) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+    """Level 0 (the collision rows of the set, non-empty: the ones that bind at level 0 alone,
+    then the ``pinned`` others in their null space) above levels 1 and 2 (see
+    :func:`.step._solve_three`). Returns y, the condition, level 0's null space and the rows
+    held as equalities."""
+    m0, k = J0.shape
+    H, full_condition, _, _ = _damped_gram(J0, thr, lmax)
+    lam = level0_multipliers(H, e0)
+    y = lam @ J0
+    held = np.zeros(m0, dtype=np.bool_)
+    n_bind = 0
+    n_second = 0
+    for i in range(m0):
+        if lam[i] > 0.0:
+            n_bind += 1
+            held[i] = True
+        elif pinned[i]:
+            n_second += 1
+            held[i] = True
+    N = np.eye(k)
+    condition = 1.0
+    if n_bind == m0:
+        P0 = _cholesky_solve(H, J0).T.copy()
+        N = N - P0 @ J0
+        condition = full_condition
+    elif n_bind > 0:
+        Ja = np.empty((n_bind, k))
+        ra = 0
+        for i in range(m0):
+            if lam[i] > 0.0:
+                Ja[ra] = J0[i]
+                ra += 1
+        Pa, condition, _ = damped_pinv(Ja, thr, lmax)
+        N = N - Pa @ Ja
+    if n_second > 0:
+        Jb = np.empty((n_second, k))
+        eb = np.empty(n_second)
+        rb = 0
+        for i in range(m0):
+            if pinned[i] and not lam[i] > 0.0:
+                Jb[rb] = J0[i]
+                eb[rb] = e0[i]
+                rb += 1
+        A = Jb @ N
+        Pb, _, _ = damped_pinv(A, thr, lmax)
+        y = y + N @ (Pb @ (eb - Jb @ y))
+        N = N @ (np.eye(k) - Pb @ A)
+    N0 = N.copy()
     if J1.shape[0] > 0:
         A = J1 @ N
         P1, c1, _ = damped_pinv(A, thr, lmax)
@@ -154,7 +261,7 @@ def _three_level(
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
-    return y, condition
+    return y, condition, N0, held
 
 
 @njit(cache=True)
@@ -222,6 +329,7 @@ def solve_step_compiled(
     dx[:] = 0.0
     in0 = np.zeros(mc, dtype=np.bool_)
     order0 = np.zeros(mc, dtype=np.int64)  # level-0 rows in the order they joined
+    pinned = np.zeros(mc, dtype=np.bool_)  # ... held as equalities below the binding ones
     m0 = 0
     for it in range(1, max_iterations + 1):
         iterations = it
@@ -244,15 +352,23 @@ def solve_step_compiled(
                 J1[r, c] = J1full[r, col] * scale[c]
             for r in range(m2):
                 J2[r, c] = tJ[r, col] * scale[c]
+        N0 = np.eye(k)
+        bound = np.zeros(mc, dtype=np.bool_)
         if k > 0 and m0 > 0:
             J0 = np.empty((m0, k))
             e0 = np.empty(m0)
+            pin0 = np.empty(m0, dtype=np.bool_)
             for r in range(m0):
                 row = order0[r]
                 e0[r] = cb[row] - np.dot(cJ[row], start)
+                pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition = _three_level(J0, e0, J1, e1, J2, e2, threshold, max_damping)
+            y, condition, N0, held = _three_level(
+                J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping
+            )
+            for r in range(m0):
+                bound[order0[r]] = held[r]
         elif k > 0:
             y, condition = _two_level(J1, e1, J2, e2, threshold, max_damping)
         else:
@@ -261,14 +377,33 @@ def solve_step_compiled(
         dx[:] = start
         for c in range(k):
             dx[cols[c]] += y[c] * scale[c]
-        violated = False  # collision rows the step would violate join level 0
+        # collision rows the step violates join the set; the ones that bind the smallest
+        # correction of the step in level 0's null space are pinned (see .step)
+        nv = 0
+        violated = np.empty(mc, dtype=np.int64)
         for i in range(mc):
-            if not in0[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
-                in0[i] = True
-                order0[m0] = i
-                m0 += 1
-                violated = True
-        if violated:
+            if not bound[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
+                violated[nv] = i
+                nv += 1
+        if nv > 0 and k > 0:
+            Jv = np.empty((nv, k))
+            short = np.empty(nv)
+            for r in range(nv):
+                row = violated[r]
+                short[r] = cb[row] - np.dot(cJ[row], dx)
+                for c in range(k):
+                    Jv[r, c] = cJ[row, cols[c]] * scale[c]
+            M = Jv @ N0
+            H, _, _, _ = _damped_gram(M, threshold, max_damping)
+            nu = level0_multipliers(H, short)
+            for r in range(nv):
+                row = violated[r]
+                if not in0[row]:
+                    in0[row] = True
+                    order0[m0] = row
+                    m0 += 1
+                if nu[r] > 0.0:
+                    pinned[row] = True
             continue
         crossed = False
         for i in range(n_sw):

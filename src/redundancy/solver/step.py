@@ -94,6 +94,7 @@ class StepResult:
 
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # σ_max(J₂N₁) below this × ‖J₂‖ counts as an empty null space
+DUAL_TOL = 1e-15  # level 0's multipliers: a gradient or λ at most this counts as 0
 
 
 def _solve(
@@ -124,28 +125,101 @@ def _solve(
     return y, condition
 
 
+def level0_multipliers(J0: np.ndarray, e0: np.ndarray, mu: float) -> np.ndarray:
+    """The multipliers λ ≥ 0 of level 0's inequalities alone, min ½‖y‖² s.t. J₀ y ≥ e₀
+    (y = J₀ᵀλ), with the damping μ = λ² of §6 as its regularisation: λ minimises
+    ½λᵀ(J₀J₀ᵀ + μI)λ − e₀ᵀλ over λ ≥ 0. When every row binds, λ = (J₀J₀ᵀ + μI)⁻¹e₀ and
+    y = J₀^# e₀ (the damped least-squares solution of the rows as equalities). A row with λ = 0
+    is satisfied by the push of the others (a near-duplicate row at a lower rate). Exact
+    active set (Lawson–Hanson): start from λ = 0, free the row of largest gradient, solve on the
+    free rows, step back to the boundary when a free λ turns ≤ 0."""
+    m = J0.shape[0]
+    H = J0 @ J0.T + mu * np.eye(m)
+    lam = np.linalg.solve(H, e0)
+    if np.all(lam > 0.0):
+        return lam
+    lam = np.zeros(m)
+    free = np.zeros(m, dtype=bool)
+    for _ in range(3 * m + 1):
+        w = e0 - H @ lam
+        w[free] = -np.inf
+        j = int(np.argmax(w))
+        if w[j] <= DUAL_TOL:
+            break
+        free[j] = True
+        for _ in range(3 * m + 1):
+            z = np.zeros(m)
+            idx = np.flatnonzero(free)
+            z[idx] = np.linalg.solve(H[np.ix_(idx, idx)], e0[idx])
+            if np.all(z[idx] > 0.0):
+                lam = z
+                break
+            alpha, block = 1.0, -1
+            for i in idx:
+                if z[i] <= 0.0:
+                    ratio = lam[i] / (lam[i] - z[i]) if lam[i] > z[i] else 0.0
+                    if ratio < alpha or block < 0:
+                        alpha, block = ratio, int(i)
+            lam = lam + alpha * (z - lam)
+            for i in idx:
+                if i == block or lam[i] <= DUAL_TOL:
+                    free[i] = False
+                    lam[i] = 0.0
+    return lam
+
+
+def _level(
+    y: np.ndarray, N: np.ndarray, J: np.ndarray, e: np.ndarray, damping: Damping
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """One more priority level in the null space N: y + N (J N)^# (e − J y), its null space
+    N (I − (J N)^# J N) and the condition of J N."""
+    A = J @ N
+    inv = damped_inverse(A, damping)
+    y = y + N @ (inv.pinv @ (e - J @ y))
+    N = N @ (np.eye(N.shape[0]) - inv.pinv @ A)
+    return y, N, inv.condition
+
+
 def _solve_three(
     J0: np.ndarray,
     e0: np.ndarray,
+    pinned: np.ndarray,
     J1: np.ndarray,
     e1: np.ndarray,
     J2: np.ndarray,
     e2: np.ndarray,
     damping: Damping,
-) -> tuple[np.ndarray, float]:
-    """Three priority levels (level 0 non-empty): y₀ = J₀^# e₀, N₀ = I − J₀^# J₀; level 1 in N₀
-    (N₀₁ = N₀ (I − (J₁N₀)^# J₁N₀)); level 2 in N₀₁."""
+) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+    """Level 0 (the collision rows of the set, non-empty) above levels 1 and 2.
+
+    Level 0 splits by :func:`level0_multipliers`: the rows with λ > 0 (they bind at level 0
+    alone: a pair pushed out from inside the margin) are equalities, y₀ = J₀ᵀλ,
+    N₀ = I − J̃ₐ^# J̃ₐ; the ``pinned`` rows among the others (chosen by :func:`solve_step` when
+    a lower level's step violated them) follow as equalities at their rates in N₀ (level 0b);
+    the rest of the set is satisfied by y₀ and stays an inequality, checked after the solve.
+    Then level 1 in the null space of level 0, level 2 in that of levels 0 and 1.
+    Returns y, the condition, the null space of level 0 and the rows held as equalities."""
     k = J0.shape[1]
-    inv0 = damped_inverse(J0, damping)
-    y = inv0.pinv @ e0
-    N = np.eye(k) - inv0.pinv @ J0
-    condition = inv0.condition
+    full = damped_inverse(J0, damping)
+    lam = level0_multipliers(J0, e0, full.lambda_sq)
+    binding = lam > 0.0
+    y = J0.T @ lam
+    condition = 1.0
+    N = np.eye(k)
+    if binding.all():
+        N = N - full.pinv @ J0
+        condition = full.condition
+    elif binding.any():
+        inv0 = damped_inverse(J0[binding], damping)
+        N = N - inv0.pinv @ J0[binding]
+        condition = inv0.condition
+    second = pinned & ~binding
+    if second.any():
+        y, N, _ = _level(y, N, J0[second], e0[second], damping)
+    N0 = N
     if J1.shape[0]:
-        A = J1 @ N
-        inv1 = damped_inverse(A, damping)
-        y = y + N @ (inv1.pinv @ (e1 - J1 @ y))
-        N = N @ (np.eye(k) - inv1.pinv @ A)
-        condition = min(condition, inv1.condition)
+        y, N, c1 = _level(y, N, J1, e1, damping)
+        condition = min(condition, c1)
     if J2.shape[0]:
         A = J2 @ N
         inv2 = damped_inverse(A, damping)
@@ -153,7 +227,7 @@ def _solve_three(
         projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
         vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
         condition = min(condition, 0.0 if vanished else inv2.condition)
-    return y, condition
+    return y, condition, N0, binding | pinned
 
 
 def collision_scale(J: np.ndarray, b: np.ndarray, dx: np.ndarray, s: float) -> float:
@@ -182,7 +256,8 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
     constrained: set[int] = set()
     cJ = p.collision_J if p.collision_J is not None else np.zeros((0, n))
     cb = p.collision_b if p.collision_b is not None else np.zeros(0)
-    level0: list[int] = []  # collision rows at level 0
+    level0: list[int] = []  # collision rows in the set of level 0, in the order they joined
+    pinned = np.zeros(cb.shape[0], dtype=bool)  # ... held as equalities below the binding ones
     dx = np.zeros(n)
     preferred = np.zeros(n) if p.preferred is None else np.where(p.free, p.preferred, 0.0)
     condition = 1.0
@@ -196,12 +271,15 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         start[cols] += preferred[cols]
         e1 = e1 - J1 @ start
         e2 = p.task_e - p.task_J @ start
+        N0 = np.eye(cols.size)
+        held = np.zeros(0, dtype=bool)
         if cols.size and level0:
             J0 = cJ[level0]
             e0 = cb[level0] - J0 @ start
-            y, condition = _solve_three(
+            y, condition, N0, held = _solve_three(
                 J0[:, cols] * scale,
                 e0,
+                pinned[level0],
                 J1[:, cols] * scale,
                 e1,
                 p.task_J[:, cols] * scale,
@@ -214,14 +292,24 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
             y, condition = np.zeros(0), 0.0
         dx = start
         dx[cols] += y * scale
-        # collision rows (inequalities): the ones the step would violate join level 0
+        # collision rows (inequalities) the step violates: they join the set; the ones that
+        # bind the smallest correction of the step in level 0's null space are pinned
+        bound = np.zeros(cb.shape[0], dtype=bool)
+        bound[level0] = held
         violated = [
             i
             for i in range(cb.shape[0])
-            if i not in level0 and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
+            if not bound[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
         ]
-        if violated:
-            level0 += violated
+        if violated and cols.size:
+            M = (cJ[violated][:, cols] * scale) @ N0
+            short = cb[violated] - cJ[violated] @ dx
+            nu = level0_multipliers(M, short, damped_inverse(M, damping).lambda_sq)
+            for i, v in zip(violated, nu, strict=True):
+                if i not in level0:
+                    level0.append(i)
+                if v > 0.0:
+                    pinned[i] = True
             continue
         # swivel-angle limits (linearised): constrain the ones the step would cross
         crossed = False
