@@ -260,56 +260,95 @@ def test_an_elbow_swung_into_the_body(robot: str, mode: int) -> None:
         assert drift <= 0.5, drift
 
 
-def test_an_arm_inside_the_margin_is_pushed_out() -> None:
-    """An arm inside the safety margin: the right arm, driven without avoidance until it is
-    10 mm or less from the torso, is then held (mode 1, the right hand kept) by a core with
-    avoidance: level 0 pushes it out (the distance only grows; here by the arm's self-motion,
-    the kept hand stays) and ``collision_limited`` says so every cycle. (From inside the
-    margin the recovery stalls near 10 mm here: the
-    elbow's row, 24 mm away and bound to its damper rate, opposes the upper arm's push —
-    docs/algorithms.md §13, caveats.)"""
-    robot = _robot("smartpal5")
-    off = rd.CoreConfig(collision_avoidance=False)
-    free = rd.RedundancySolutionCore(DT, robot=robot, config=off)
-    loop = ClosedLoop(free, robot.home_port())
-    first = free.execute(loop.q, IDENTITY24)
-    loop = ClosedLoop(free, robot.home_port())
-    assert free.select_mode(1, RIGHT, False).ok
+def _drive_inside(
+    robot: str,
+    mode: int,
+    hold: bool,
+    selection: dict[str, bool] | None,
+    targets: Targets,
+    inside_mm: float = 10.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Drive ``robot``'s right arm (without avoidance) along ``targets`` until its smallest
+    distance is below ``inside_mm``: returns that configuration and its xyzR (port units)."""
+    r = _robot(robot)
+    free = rd.RedundancySolutionCore(DT, robot=r, config=rd.CoreConfig(collision_avoidance=False))
+    first = free.execute(r.home_port(), IDENTITY24)
+    loop = ClosedLoop(free, r.home_port())
+    assert free.select_mode(mode, RIGHT, hold).ok
+    if selection is not None:
+        assert free.select_redundancy(selection).ok
     start_x = np.asarray(first.xyzR_out, dtype=float)
     start_r = np.asarray(first.redun_cur_out, dtype=float)
-    goal_r = start_r.copy()
-    goal_r[robot.redundant_index("right_elbow")] += 70.0  # inward, into the torso
+    goal_x, goal_r = targets(free, start_x, start_r)
     out = first
-    for k in range(300):
-        out = loop.step(start_x, start_r + quintic((k + 1) / 250) * (goal_r - start_r))
-        if out.min_distance_mm < 10.0:
+    for k in range(400):
+        s = quintic((k + 1) / 250)
+        r_ref = None if goal_r is None else start_r + s * (goal_r - start_r)
+        out = loop.step(start_x + s * (goal_x - start_x), r_ref)
+        if out.min_distance_mm < inside_mm:
             break
-    assert out.min_distance_mm < 10.0, out.min_distance_mm
-    inside = loop.q.copy()
-    kept_x = np.asarray(out.xyzR_out, dtype=float)
-    # a core with avoidance keeps the hand where it is
-    core = rd.RedundancySolutionCore(DT, robot=robot)
-    held = ClosedLoop(core, inside)
-    assert core.select_mode(1, RIGHT, False).ok
-    record = Run()
-    for _ in range(200):
-        o = held.step(kept_x, None)
-        record.min_mm.append(o.min_distance_mm)
-        record.limited.append(o.collision_limited)
-        record.xyzr.append(np.asarray(o.xyzR_out))
-        record.status.append(np.asarray(o.status_out))
-    assert min(record.min_mm) >= record.min_mm[0] - 1e-6
-    assert record.min_mm[-1] > record.min_mm[0] + 0.5, (record.min_mm[0], record.min_mm[-1])
-    assert all(record.limited)  # the output says the constraint bound every step
-    drift = max(pose_error(x[:12], kept_x[:12])[0] for x in record.xyzr)
-    assert drift <= 0.5, drift  # here the arm's self-motion frees it: the kept hand stays
-    # without avoidance the kept hand stays inside the margin
-    still = rd.RedundancySolutionCore(DT, robot=robot, config=off)
-    kept = ClosedLoop(still, inside)
-    assert still.select_mode(1, RIGHT, False).ok
-    for _ in range(50):
-        o = kept.step(kept_x, None)
-    assert o.min_distance_mm < SAFE_MM - MARGIN_MM
+    assert out.min_distance_mm < inside_mm, out.min_distance_mm
+    return loop.q.copy(), np.asarray(out.xyzR_out, dtype=float)
+
+
+@pytest.mark.parametrize(
+    ("robot", "mode", "hold", "selection", "targets", "still"),
+    [
+        # mode 1, the right hand kept: the elbow swung into the torso; the arm's self-motion
+        # frees it and the kept hand stays
+        ("smartpal5", 1, False, None, right_elbow_inward, slice(0, 12)),
+        # mode 0 with HOLD of the left hand, the right arm alone driven through the trunk: the
+        # right hand (level 2) gives way, the held left hand (no conflict) stays exactly
+        ("smartpal5", 0, True, ARM_ONLY, right_hand_through_trunk, slice(12, 24)),
+        ("tiago_dual", 0, True, ARM_ONLY, right_hand_through_trunk, slice(12, 24)),
+        ("pr2", 0, True, ARM_ONLY, right_hand_through_trunk, slice(12, 24)),
+    ],
+)
+def test_an_arm_inside_the_margin_is_pushed_out(
+    robot: str,
+    mode: int,
+    hold: bool,
+    selection: dict[str, bool] | None,
+    targets: Targets,
+    still: slice,
+) -> None:
+    """An arm inside the safety margin: driven without avoidance until it is 10 mm or less from
+    the body, then held at the pose it reached by a core with avoidance. Level 0's rows push it
+    out (their damper rate is positive inside d_safe) and near-duplicate rows (several pairs
+    between the arm and the body, neighbouring links) do not fight: the distance only grows
+    and is back to d_safe − 1 mm within 100 cycles (the damper's time constant is
+    (d_influence − d_safe)/ξ = 0.16 s), stays there, ``collision_limited`` says so while it
+    recovers, and the hand that does not conflict stays where it is (HOLD strict). The
+    harness checks joint and velocity limits every cycle. Without avoidance the same run
+    stays inside the margin."""
+    inside, kept = _drive_inside(robot, mode, hold, selection, targets)
+
+    def rerun(avoid: bool) -> Run:
+        config = rd.CoreConfig(collision_avoidance=avoid)
+        core = rd.RedundancySolutionCore(DT, robot=_robot(robot), config=config)
+        held = ClosedLoop(core, inside)
+        assert core.select_mode(mode, RIGHT, hold).ok
+        if selection is not None:
+            assert core.select_redundancy(selection).ok
+        record = Run()
+        for _ in range(200):
+            o = held.step(kept, None)
+            record.min_mm.append(o.min_distance_mm)
+            record.limited.append(o.collision_limited)
+            record.xyzr.append(np.asarray(o.xyzR_out))
+            record.status.append(np.asarray(o.status_out))
+        return record
+
+    on, off = rerun(True), rerun(False)
+    assert on.min_mm[0] < SAFE_MM - MARGIN_MM
+    assert min(on.min_mm) >= on.min_mm[0] - 1e-6
+    back = next((k for k, m in enumerate(on.min_mm) if m >= SAFE_MM - MARGIN_MM), None)
+    assert back is not None and back <= 100, (back, on.min_mm[-1])
+    assert min(on.min_mm[back:]) >= SAFE_MM - MARGIN_MM, min(on.min_mm[back:])
+    assert all(on.limited[:back])  # the output says the constraint bound every step
+    drift = max(pose_error(x[still], kept[still])[0] for x in on.xyzr)
+    assert drift <= 0.5, drift
+    assert max(off.min_mm) < SAFE_MM - MARGIN_MM, max(off.min_mm)
 
 
 def test_both_implementations_agree_under_the_constraint() -> None:
@@ -330,17 +369,19 @@ def test_both_implementations_agree_under_the_constraint() -> None:
     assert np.abs(np.array(a.min_mm) - np.array(b.min_mm)).max() < 1e-6
 
 
-def test_a_held_hand_gives_way_to_the_collision() -> None:
+@pytest.mark.parametrize("name", ["smartpal5", "tiago_pro", "tiago_dual"])
+def test_a_held_hand_gives_way_to_the_collision(name: str) -> None:
     """A held hand against a collision: the collision wins and the status says so.
 
-    SmartPal5's left gripper is driven (without avoidance) into the vehicle's margin; then a
-    core with avoidance moves the right arm (mode 0, RIGHT, HOLD of the left hand) with the body
+    The left gripper is driven (without avoidance) into the vehicle's margin; then a core
+    with avoidance moves the right arm (mode 0, RIGHT, HOLD of the left hand) with the body
     locked, so only the left arm can free its gripper — and it can only by moving the held hand
     itself (its 7 joints, less the 6 of the hold, cannot move the gripper's shape). Level 0
     outranks the hold: the distance grows back to d_safe, the held hand drifts off its pose,
     ``collision_limited`` and ``status_out[0] = 0`` (the held hand is not where it should be)
-    say so. Without avoidance the same run stays inside the margin with the hand held."""
-    robot = _robot("smartpal5")
+    say so. Without avoidance the same run stays inside the margin with the hand held.
+    SmartPal5, TIAGo Pro and TIAGo++."""
+    robot = _robot(name)
     off = rd.CoreConfig(collision_avoidance=False)
     free = rd.RedundancySolutionCore(DT, robot=robot, config=off)
     first = free.execute(robot.home_port(), IDENTITY24)
@@ -355,7 +396,9 @@ def test_a_held_hand_gives_way_to_the_collision() -> None:
     for k in range(400):
         out = loop.step(start + quintic((k + 1) / 250) * (goal - start), None)
     assert out.min_distance_mm < SAFE_MM - MARGIN_MM, out.min_distance_mm
-    assert out.closest_pair is not None and "l_gripper_link" in out.closest_pair
+    left = set(robot.collision.links) - {"base_link", robot.trunk_frame}
+    assert out.closest_pair is not None and "base_link" in out.closest_pair
+    assert any(link in left for link in out.closest_pair), out.closest_pair
     inside, kept = loop.q.copy(), np.asarray(out.xyzR_out, dtype=float)
 
     def hold(avoid: bool) -> Run:

@@ -20,6 +20,7 @@ __all__ = ["damped_pinv", "solve_step_compiled"]
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # as in .step
 DUAL_TOL = 1e-15  # as in .step
+TWIN_COSINE = 0.999  # as in .step
 
 
 @njit(cache=True)
@@ -352,7 +353,6 @@ def solve_step_compiled(
                 J1[r, c] = J1full[r, col] * scale[c]
             for r in range(m2):
                 J2[r, c] = tJ[r, col] * scale[c]
-        N0 = np.eye(k)
         bound = np.zeros(mc, dtype=np.bool_)
         if k > 0 and m0 > 0:
             J0 = np.empty((m0, k))
@@ -364,7 +364,7 @@ def solve_step_compiled(
                 pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition, N0, held = _three_level(
+            y, condition, _, held = _three_level(
                 J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping
             )
             for r in range(m0):
@@ -377,8 +377,8 @@ def solve_step_compiled(
         dx[:] = start
         for c in range(k):
             dx[cols[c]] += y[c] * scale[c]
-        # collision rows the step violates join the set; the ones that bind the smallest
-        # correction of the step in level 0's null space are pinned (see .step)
+        # collision rows the step violates join the set and are pinned, the most violated
+        # first, except a near-duplicate of a row held already (see .step)
         nv = 0
         violated = np.empty(mc, dtype=np.int64)
         for i in range(mc):
@@ -386,24 +386,36 @@ def solve_step_compiled(
                 violated[nv] = i
                 nv += 1
         if nv > 0 and k > 0:
-            Jv = np.empty((nv, k))
+            Jw = np.empty((mc, k))
+            norm = np.empty(mc)
+            for r in range(mc):
+                for c in range(k):
+                    Jw[r, c] = cJ[r, cols[c]] * scale[c]
+                norm[r] = np.sqrt(np.dot(Jw[r], Jw[r]))
             short = np.empty(nv)
             for r in range(nv):
                 row = violated[r]
-                short[r] = cb[row] - np.dot(cJ[row], dx)
-                for c in range(k):
-                    Jv[r, c] = cJ[row, cols[c]] * scale[c]
-            M = Jv @ N0
-            H, _, _, _ = _damped_gram(M, threshold, max_damping)
-            nu = level0_multipliers(H, short)
-            for r in range(nv):
-                row = violated[r]
+                short[r] = (cb[row] - np.dot(cJ[row], dx)) / max(norm[row], 1e-300)
+            kept = bound.copy()
+            done = np.zeros(nv, dtype=np.bool_)
+            for _ in range(nv):
+                best = -1
+                for c in range(nv):
+                    if not done[c] and (best < 0 or short[c] > short[best]):
+                        best = c
+                done[best] = True
+                row = violated[best]
                 if not in0[row]:
                     in0[row] = True
                     order0[m0] = row
                     m0 += 1
-                if nu[r] > 0.0:
+                twin = False
+                for j in range(mc):
+                    if kept[j] and abs(np.dot(Jw[row], Jw[j])) > TWIN_COSINE * norm[row] * norm[j]:
+                        twin = True
+                if not twin:
                     pinned[row] = True
+                    kept[row] = True
             continue
         crossed = False
         for i in range(n_sw):

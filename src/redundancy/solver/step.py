@@ -95,6 +95,7 @@ class StepResult:
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # σ_max(J₂N₁) below this × ‖J₂‖ counts as an empty null space
 DUAL_TOL = 1e-15  # level 0's multipliers: a gradient or λ at most this counts as 0
+TWIN_COSINE = 0.999  # collision rows this parallel (weighted) are near-duplicates
 
 
 def _solve(
@@ -271,12 +272,11 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         start[cols] += preferred[cols]
         e1 = e1 - J1 @ start
         e2 = p.task_e - p.task_J @ start
-        N0 = np.eye(cols.size)
         held = np.zeros(0, dtype=bool)
         if cols.size and level0:
             J0 = cJ[level0]
             e0 = cb[level0] - J0 @ start
-            y, condition, N0, held = _solve_three(
+            y, condition, _, held = _solve_three(
                 J0[:, cols] * scale,
                 e0,
                 pinned[level0],
@@ -292,8 +292,9 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
             y, condition = np.zeros(0), 0.0
         dx = start
         dx[cols] += y * scale
-        # collision rows (inequalities) the step violates: they join the set; the ones that
-        # bind the smallest correction of the step in level 0's null space are pinned
+        # collision rows (inequalities) the step violates join the set and are pinned, the
+        # most violated first (shortfall per unit rate), except a near-duplicate of a row that
+        # is held already: it is satisfied through that one
         bound = np.zeros(cb.shape[0], dtype=bool)
         bound[level0] = held
         violated = [
@@ -302,14 +303,26 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
             if not bound[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
         ]
         if violated and cols.size:
-            M = (cJ[violated][:, cols] * scale) @ N0
-            short = cb[violated] - cJ[violated] @ dx
-            nu = level0_multipliers(M, short, damped_inverse(M, damping).lambda_sq)
-            for i, v in zip(violated, nu, strict=True):
+            Jw = cJ[:, cols] * scale
+            norm = np.linalg.norm(Jw, axis=1)
+            short = [(float(cb[i] - cJ[i] @ dx)) / max(float(norm[i]), 1e-300) for i in violated]
+            kept = [i for i in range(cb.shape[0]) if bound[i]]
+            left = list(range(len(violated)))
+            while left:
+                r = left[0]
+                for c in left:
+                    if short[c] > short[r]:
+                        r = c
+                left.remove(r)
+                i = violated[r]
                 if i not in level0:
                     level0.append(i)
-                if v > 0.0:
+                twin = any(
+                    abs(float(Jw[i] @ Jw[j])) > TWIN_COSINE * float(norm[i] * norm[j]) for j in kept
+                )
+                if not twin:
                     pinned[i] = True
+                    kept.append(i)
             continue
         # swivel-angle limits (linearised): constrain the ones the step would cross
         crossed = False
