@@ -191,6 +191,38 @@ def level0_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def twins_dropped(
+    J0: np.ndarray, e0: np.ndarray, second: np.ndarray, binding: np.ndarray
+) -> np.ndarray:
+    """Level 0b's rows without near-duplicates (see :func:`.step.twins_dropped`)."""
+    m = second.shape[0]
+    norm = np.empty(m)
+    demand = np.empty(m)
+    for i in range(m):
+        norm[i] = np.sqrt(np.dot(J0[i], J0[i]))
+        demand[i] = e0[i] / max(norm[i], 1e-300)
+    kept = binding.copy()
+    out = np.zeros(m, dtype=np.bool_)
+    done = ~second
+    for _ in range(m):
+        r = -1
+        for c in range(m):
+            if not done[c] and (r < 0 or demand[c] > demand[r]):
+                r = c
+        if r < 0:
+            break
+        done[r] = True
+        twin = False
+        for j in range(m):
+            if kept[j] and abs(np.dot(J0[r], J0[j])) > TWIN_COSINE * norm[r] * norm[j]:
+                twin = True
+        if not twin:
+            out[r] = True
+            kept[r] = True
+    return out
+
+
+@njit(cache=True)
 def _three_level(
     J0: np.ndarray,
     e0: np.ndarray,
@@ -210,14 +242,19 @@ def _three_level(
     H, full_condition, _, _ = _damped_gram(J0, thr, lmax)
     lam = level0_multipliers(H, e0)
     y = lam @ J0
+    binding = np.zeros(m0, dtype=np.bool_)
+    second = np.zeros(m0, dtype=np.bool_)
+    for i in range(m0):
+        binding[i] = lam[i] > 0.0
+        second[i] = pinned[i] and not binding[i]
     held = np.zeros(m0, dtype=np.bool_)
     n_bind = 0
     n_second = 0
     for i in range(m0):
-        if lam[i] > 0.0:
+        if binding[i]:
             n_bind += 1
             held[i] = True
-        elif pinned[i]:
+        elif second[i]:
             n_second += 1
             held[i] = True
     N = np.eye(k)
@@ -240,7 +277,7 @@ def _three_level(
         eb = np.empty(n_second)
         rb = 0
         for i in range(m0):
-            if pinned[i] and not lam[i] > 0.0:
+            if second[i]:
                 Jb[rb] = J0[i]
                 eb[rb] = e0[i]
                 rb += 1
@@ -377,45 +414,22 @@ def solve_step_compiled(
         dx[:] = start
         for c in range(k):
             dx[cols[c]] += y[c] * scale[c]
-        # collision rows the step violates join the set and are pinned, the most violated
-        # first, except a near-duplicate of a row held already (see .step)
+        # collision rows the step violates join the set; the ones that bind the smallest
+        # correction of the step in level 0's null space are pinned (see .step)
         nv = 0
         violated = np.empty(mc, dtype=np.int64)
         for i in range(mc):
-            if not bound[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
+            if not bound[i] and not pinned[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
                 violated[nv] = i
                 nv += 1
-        if nv > 0 and k > 0:
-            Jw = np.empty((mc, k))
-            norm = np.empty(mc)
-            for r in range(mc):
-                for c in range(k):
-                    Jw[r, c] = cJ[r, cols[c]] * scale[c]
-                norm[r] = np.sqrt(np.dot(Jw[r], Jw[r]))
-            short = np.empty(nv)
+        if nv > 0:
             for r in range(nv):
                 row = violated[r]
-                short[r] = (cb[row] - np.dot(cJ[row], dx)) / max(norm[row], 1e-300)
-            kept = bound.copy()
-            done = np.zeros(nv, dtype=np.bool_)
-            for _ in range(nv):
-                best = -1
-                for c in range(nv):
-                    if not done[c] and (best < 0 or short[c] > short[best]):
-                        best = c
-                done[best] = True
-                row = violated[best]
                 if not in0[row]:
                     in0[row] = True
                     order0[m0] = row
                     m0 += 1
-                twin = False
-                for j in range(mc):
-                    if kept[j] and abs(np.dot(Jw[row], Jw[j])) > TWIN_COSINE * norm[row] * norm[j]:
-                        twin = True
-                if not twin:
-                    pinned[row] = True
-                    kept[row] = True
+                pinned[row] = True
             continue
         crossed = False
         for i in range(n_sw):

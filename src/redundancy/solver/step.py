@@ -169,6 +169,36 @@ def level0_multipliers(J0: np.ndarray, e0: np.ndarray, mu: float) -> np.ndarray:
     return lam
 
 
+def twins_dropped(
+    J0: np.ndarray, e0: np.ndarray, second: np.ndarray, binding: np.ndarray
+) -> np.ndarray:
+    """The rows of ``second`` (level 0b) without near-duplicates: taken in the order of their
+    rate per unit gradient e/‖J‖ (the most demanding first), a row whose gradient is parallel
+    to within ``TWIN_COSINE`` to a binding row or to one taken already is left out (two pairs
+    between the same links, neighbouring links at the same spot: as equalities at different
+    rates they would fight in the damped solve; the one left out is satisfied, to first order,
+    through its twin)."""
+    norm = np.sqrt(np.einsum("ij,ij->i", J0, J0))
+    demand = e0 / np.maximum(norm, 1e-300)
+    kept = binding.copy()
+    out = np.zeros(second.shape[0], dtype=bool)
+    left = [i for i in range(second.shape[0]) if second[i]]
+    while left:
+        r = left[0]
+        for c in left:
+            if demand[c] > demand[r]:
+                r = c
+        left.remove(r)
+        twin = False
+        for j in range(second.shape[0]):
+            if kept[j] and abs(float(J0[r] @ J0[j])) > TWIN_COSINE * float(norm[r] * norm[j]):
+                twin = True
+        if not twin:
+            out[r] = True
+            kept[r] = True
+    return out
+
+
 def _level(
     y: np.ndarray, N: np.ndarray, J: np.ndarray, e: np.ndarray, damping: Damping
 ) -> tuple[np.ndarray, np.ndarray, float]:
@@ -292,37 +322,20 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
             y, condition = np.zeros(0), 0.0
         dx = start
         dx[cols] += y * scale
-        # collision rows (inequalities) the step violates join the set and are pinned, the
-        # most violated first (shortfall per unit rate), except a near-duplicate of a row that
-        # is held already: it is satisfied through that one
+        # collision rows (inequalities) the step violates join the set, pinned: held as
+        # equalities at their rates below the binding ones (level 0b) from now on
         bound = np.zeros(cb.shape[0], dtype=bool)
         bound[level0] = held
         violated = [
             i
             for i in range(cb.shape[0])
-            if not bound[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
+            if not bound[i] and not pinned[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
         ]
-        if violated and cols.size:
-            Jw = cJ[:, cols] * scale
-            norm = np.linalg.norm(Jw, axis=1)
-            short = [(float(cb[i] - cJ[i] @ dx)) / max(float(norm[i]), 1e-300) for i in violated]
-            kept = [i for i in range(cb.shape[0]) if bound[i]]
-            left = list(range(len(violated)))
-            while left:
-                r = left[0]
-                for c in left:
-                    if short[c] > short[r]:
-                        r = c
-                left.remove(r)
-                i = violated[r]
+        if violated:
+            for i in violated:
                 if i not in level0:
                     level0.append(i)
-                twin = any(
-                    abs(float(Jw[i] @ Jw[j])) > TWIN_COSINE * float(norm[i] * norm[j]) for j in kept
-                )
-                if not twin:
-                    pinned[i] = True
-                    kept.append(i)
+                pinned[i] = True
             continue
         # swivel-angle limits (linearised): constrain the ones the step would cross
         crossed = False
