@@ -205,8 +205,9 @@ ARM_ONLY = {"right_elbow": True}  # mode 0 with the body locked: the arm alone
 @pytest.mark.parametrize(
     ("robot", "mode", "hold", "selection", "smooth"),
     [
-        # SmartPal5's arm alone: one cycle where the wrist joins the forearm at the torso
-        # reverses right_j3 at 0.86 × its velocity limit (docs/algorithms.md §13, caveats)
+        # SmartPal5's arm alone: one cycle where J4 reaches its upper limit while J6 sits
+        # locked at its lower one reverses right_j3 at 0.86 × its velocity limit (joint
+        # limits, not the collision rows: docs/algorithms.md §14, caveats)
         ("smartpal5", 0, False, ARM_ONLY, False),  # [2] CP, the arm alone
         ("smartpal5", 0, True, ARM_ONLY, False),  # [3] HOLD of the other arm, the body locked
         ("smartpal5", 2, False, None, True),  # [5] CP + redundant axes

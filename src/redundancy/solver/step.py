@@ -30,10 +30,13 @@ Limits, enforced in a loop of at most ``max_iterations`` solves:
 
 Self-collision (``collision_J``, ``collision_b``): inequality rows J_d Δx ≥ b (one per pair
 closer than the influence distance, b the velocity damper of :mod:`redundancy.core`). They
-outrank every task: a row the step would violate joins **level 0**, solved before level 1
-(three-level priority: y₀ = J̃₀^# e₀, N₀ = I − J̃₀^# J̃₀; level 1 in N₀; level 2 in the null space
-of both), and the step is re-solved. After the velocity scaling the step is scaled down further
-if a row is still violated (the iteration budget ran out): s·J_d Δx ≥ min(b, 0).
+outrank every task: a row the step would violate joins the level-0 set and is pinned, and the
+step is re-solved. Level 0 is solved as inequalities first (:func:`level0_multipliers`): the
+rows that bind at level 0 alone (λ > 0) are equalities, y₀ = J̃₀ᵀλ, N₀ = I − J̃ₐ^# J̃ₐ; the other
+pinned rows follow as equalities at their rates in N₀ (level 0b); level 1 in the null space of
+level 0, level 2 in that of both (docs/algorithms.md §14). After the velocity scaling the step
+is scaled down further if a row is still violated (the iteration budget ran out):
+s·J_d Δx ≥ min(b, 0).
 
 Coordinates that are not ``free`` (locked axes, the other arm when it is not controlled) get a step
 of exactly 0.
@@ -324,12 +327,12 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         dx[cols] += y * scale
         # collision rows (inequalities) the step violates join the set, pinned: held as
         # equalities at their rates below the binding ones (level 0b) from now on
-        bound = np.zeros(cb.shape[0], dtype=bool)
-        bound[level0] = held
+        as_equality = np.zeros(cb.shape[0], dtype=bool)
+        as_equality[level0] = held
         violated = [
             i
             for i in range(cb.shape[0])
-            if not bound[i] and not pinned[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
+            if not as_equality[i] and not pinned[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
         ]
         if violated:
             for i in violated:
