@@ -281,10 +281,15 @@ def _three_level(
                 Jb[rb] = J0[i]
                 eb[rb] = e0[i]
                 rb += 1
-        A = Jb @ N
-        Pb, _, _ = damped_pinv(A, thr, lmax)
-        y = y + N @ (Pb @ (eb - Jb @ y))
-        N = N @ (np.eye(k) - Pb @ A)
+        if n_bind == 0:  # N = I: no products with it
+            Pb, _, _ = damped_pinv(Jb, thr, lmax)
+            y = y + Pb @ (eb - Jb @ y)
+            N = N - Pb @ Jb
+        else:
+            A = Jb @ N
+            Pb, _, _ = damped_pinv(A, thr, lmax)
+            y = y + N @ (Pb @ (eb - Jb @ y))
+            N = N @ (np.eye(k) - Pb @ A)
     N0 = N.copy()
     if J1.shape[0] > 0:
         A = J1 @ N
