@@ -10,9 +10,14 @@ import numpy as np
 import pinocchio as pin
 
 import redundancy as rd
+from redundancy.components.quintic import quintic_blend
 from redundancy.model import SlotKind
 
 DT = 0.01
+
+
+quintic = quintic_blend
+"""The quintic time law the loops' targets follow (the trajectory module's)."""
 
 
 def comfortable_pose(core: rd.RedundancySolutionCore) -> np.ndarray:
@@ -25,11 +30,6 @@ def comfortable_pose(core: rd.RedundancySolutionCore) -> np.ndarray:
     q[r.index("waist_ry")] = 10.0
     q[r.index("neck_j1")] = 5.0  # pass-through
     return q
-
-
-def quintic(s: float) -> float:
-    s = min(1.0, max(0.0, s))
-    return s * s * s * (10 - 15 * s + 6 * s * s)
 
 
 def pose_error(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:

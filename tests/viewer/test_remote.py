@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from redundancy.apps import distributed
-from redundancy.apps.run import SYSTEM_FILE, initial_state
+from redundancy.apps.session import SYSTEM_FILE
+from redundancy.apps.session.prepare import initial_state
 from redundancy.apps.viewer import RemoteSystemSession, Viewer
 from redundancy.apps.viewer.remote import TELEOPERATION_NOTE, find_topics
 from redundancy.components.controller import SmartPalController
@@ -27,9 +28,10 @@ from redundancy.components.scenario import load_scenario
 from redundancy.core.types import Mode, RightLeft
 from redundancy.model import load_robot
 from redundancy.rtc import read_system_file
+from tests.waiting import wait_until
 
 from ..dds.helpers import LOADED_S
-from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium, wait_until
+from .browser import PAGE_JS, open_browser, open_page, readout, requires_chromium
 
 DOMAIN = 150 + (os.getpid() + 40) % 80
 """A DDS domain of this test session (not ROS 2's default 0)."""
@@ -66,7 +68,10 @@ def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Viewer, d
     """The viewer (serving on a free loopback port) attached before the launch, and the
     processes."""
     namespace = _namespace()
-    session = RemoteSystemSession(namespace, scenario="short", domain_id=DOMAIN)
+    # calls wait as long as a loaded machine needs (the default 1 s once ran out at load 14)
+    session = RemoteSystemSession(
+        namespace, scenario="short", domain_id=DOMAIN, service_timeout_s=LOADED_S
+    )
     viewer = Viewer(session, port=0).start()
     processes: dict[str, Any] = {}
     try:
