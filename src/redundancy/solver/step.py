@@ -328,7 +328,8 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         # collision rows (inequalities) the step violates join the set, pinned: held as
         # equalities at their rates below the binding ones (level 0b) from now on
         as_equality = np.zeros(cb.shape[0], dtype=bool)
-        as_equality[level0] = held
+        if held.size:
+            as_equality[level0] = held
         violated = [
             i
             for i in range(cb.shape[0])
