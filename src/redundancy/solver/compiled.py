@@ -282,7 +282,10 @@ def _three_level(
                 eb[rb] = e0[i]
                 rb += 1
         if n_bind == 0:  # N = I: no products with it
-            Pb, _, _ = damped_pinv(Jb, thr, lmax)
+            if n_second == m0:  # Jb = J0: its damped Gram matrix is H
+                Pb = _cholesky_solve(H, J0).T.copy()
+            else:
+                Pb, _, _ = damped_pinv(Jb, thr, lmax)
             y = y + Pb @ (eb - Jb @ y)
             N = N - Pb @ Jb
         else:
