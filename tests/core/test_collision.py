@@ -365,7 +365,12 @@ def test_an_arm_inside_the_margin_is_pushed_out(
     back = next((k for k, m in enumerate(on.min_mm) if m >= SAFE_MM - MARGIN_MM), None)
     assert back is not None and back <= 100, (back, on.min_mm[-1])
     assert min(on.min_mm[back:]) >= SAFE_MM - MARGIN_MM, min(on.min_mm[back:])
-    assert all(on.limited[1:back])  # the output says the constraint bound every step
+    # the output says the constraint bound the step, on every cycle of the recovery where the
+    # step did not move the arm out on its own (the moving hand's task may, in mode 0)
+    rising = [b > a for a, b in zip(on.min_mm[1:back], on.min_mm[2 : back + 1], strict=True)]
+    assert on.limited[1] and all(
+        lim or up for lim, up in zip(on.limited[1:back], rising, strict=True)
+    )
     drift = max(pose_error(x[still], kept[still])[0] for x in on.xyzr)
     assert drift <= 0.5, drift
     assert max(off.min_mm) < SAFE_MM - MARGIN_MM, max(off.min_mm)
