@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import redundancy as rd
-from redundancy.ik.reach import closed_loop_reach
+from redundancy.apps.reach_trials import closed_loop_reach
 from redundancy.solver.limit_avoidance import preferred_step, preferred_step_reference
 
 # The default configuration (self-collision avoidance and the escape of algorithms §7.7 on), 30

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import redundancy as rd
+from redundancy.apps.reach_trials import ik_reach, pose_errors
 from redundancy.ik import ik_solver, random_targets
-from redundancy.ik.reach import ik_reach, pose_errors
 from redundancy.kinematics import Kinematics, OriginalFrame
 
 RIGHT, LEFT, DUAL = rd.RightLeft.RIGHT, rd.RightLeft.LEFT, rd.RightLeft.DUAL

@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
         print("redundancy reach: --n and --ik-n must be ≥ 0, --duration > 0", file=sys.stderr)
         return 2
     import redundancy as rd
-    from redundancy.ik.reach import closed_loop_reach, ik_reach
+    from redundancy.apps.reach_trials import closed_loop_reach, ik_reach
 
     names = [args.robot] if args.robot else list(rd.shipped_robots())
     ik_n = args.ik_n if args.ik_n is not None else 10 * args.n

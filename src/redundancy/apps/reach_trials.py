@@ -22,13 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.config import CoreConfig
-from ..core.core import RedundancySolutionCore
-from ..core.types import Mode, RightLeft
-from ..kinematics import Kinematics
-from ..model import RobotDescription
-from .solve import ik_solver
-from .targets import random_targets
+from redundancy.core.config import CoreConfig
+from redundancy.core.core import RedundancySolutionCore
+from redundancy.core.types import Mode, RightLeft
+from redundancy.ik.solve import ik_solver
+from redundancy.ik.targets import random_targets
+from redundancy.kinematics import Kinematics
+from redundancy.model import RobotDescription
 
 __all__ = ["IKReach", "LoopReach", "closed_loop_reach", "ik_reach", "pose_errors"]
 
