@@ -1,4 +1,5 @@
-"""Model layer: robot files (URDF + virtual-model map), port layouts and units."""
+"""Model layer: robot files (URDF + virtual-model map); the data ports (layouts, units,
+conversion, validation) are :mod:`redundancy.model.ports`."""
 
 from .collision import CollisionGeometry, CollisionShape
 from .description import (
@@ -32,51 +33,4 @@ __all__ = [
     "load_robot",
     "resolve_package_uri",
     "shipped_robots",
-]
-
-# Data ports: port layouts by (component, port), unit conversion, validation.
-from .ports import (
-    ROTATION_TOLERANCE,
-    Direction,
-    PortLayout,
-    PoseBlock,
-    Rejection,
-    RejectionKind,
-    Unit,
-    final_target_to_pose,
-    from_si,
-    hg_matrix_to_transform,
-    module_ports,
-    pose_to_final_target,
-    poses_from_port,
-    poses_to_port,
-    to_si,
-    transform_to_hg_matrix,
-    transforms_to_xyzr,
-    validate,
-    validate_hg_matrix,
-    xyzr_to_transforms,
-)
-
-__all__ += [
-    "ROTATION_TOLERANCE",
-    "Direction",
-    "PortLayout",
-    "PoseBlock",
-    "Rejection",
-    "RejectionKind",
-    "Unit",
-    "final_target_to_pose",
-    "from_si",
-    "hg_matrix_to_transform",
-    "module_ports",
-    "pose_to_final_target",
-    "poses_from_port",
-    "poses_to_port",
-    "to_si",
-    "transform_to_hg_matrix",
-    "transforms_to_xyzr",
-    "validate",
-    "validate_hg_matrix",
-    "xyzr_to_transforms",
 ]

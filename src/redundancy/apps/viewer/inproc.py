@@ -253,6 +253,7 @@ class _SteppedSession(ViewerSession):
     _lock: threading.RLock
     _stepper: RealTimeStepper
     _playing_at_start: bool
+    _history: History
 
     @abc.abstractmethod
     def _step(self) -> None:
@@ -275,6 +276,25 @@ class _SteppedSession(ViewerSession):
 
     def pause(self) -> None:
         self._stepper.pause()
+
+    def history(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        with self._lock:
+            return self._history.arrays()
+
+    @abc.abstractmethod
+    def _call_core(self, operation: str, *args: object) -> Any:
+        """Call ``operation`` on the core (with ``_lock`` held); may raise."""
+
+    def call(self, operation: str, *args: object) -> ReturnID:
+        bad = _check_operation(operation)
+        if bad is not None:
+            return bad
+        with self._lock:
+            try:
+                reply = self._call_core(operation, *args)
+            except Exception as error:
+                return _failure(operation, error)
+        return _reply(operation, reply)
 
 
 class SampleSystemSession(_SteppedSession):
@@ -476,21 +496,9 @@ class SampleSystemSession(_SteppedSession):
                 problems=tuple(problems),
             )  # fmt: skip
 
-    def history(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        with self._lock:
-            return self._history.arrays()
-
     # ------------------------------------------------------------------ commanding
-    def call(self, operation: str, *args: object) -> ReturnID:
-        bad = _check_operation(operation)
-        if bad is not None:
-            return bad
-        with self._lock:
-            try:
-                reply = self._built.operator.to_redundancy.call(operation, *args)
-            except Exception as error:
-                return _failure(operation, error)
-        return _reply(operation, reply)
+    def _call_core(self, operation: str, *args: object) -> Any:
+        return self._built.operator.to_redundancy.call(operation, *args)
 
     def _current_targets(self) -> FloatArray | None:
         core = self._built.core
@@ -638,20 +646,8 @@ class CoreOnlySession(_SteppedSession):
                 problems=problems,
             )
 
-    def history(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        with self._lock:
-            return self._history.arrays()
-
-    def call(self, operation: str, *args: object) -> ReturnID:
-        bad = _check_operation(operation)
-        if bad is not None:
-            return bad
-        with self._lock:
-            try:
-                reply = getattr(self.core, operation)(*args)
-            except Exception as error:
-                return _failure(operation, error)
-        return _reply(operation, reply)
+    def _call_core(self, operation: str, *args: object) -> Any:
+        return getattr(self.core, operation)(*args)
 
     def set_teleoperation(self, enabled: bool) -> None:
         with self._lock:

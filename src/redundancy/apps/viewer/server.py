@@ -16,10 +16,11 @@ import logging
 import socket
 import threading
 import time
-from types import TracebackType
 from typing import Self
 
 import viser
+
+from redundancy._closing import Closing
 
 from .panel import OperatorPanel
 from .scene import RobotScene
@@ -74,7 +75,7 @@ class _PrivateViserServer(viser.ViserServer):
         return None
 
 
-class Viewer:
+class Viewer(Closing):
     """Serves ``session`` on ``http://host:port`` (see the module documentation).
 
     ``port`` 0 lets the system choose a free port (:attr:`port` tells which); viser moves
@@ -171,12 +172,4 @@ class Viewer:
         stopper.join(timeout=wait_s)
 
     def __enter__(self) -> Self:
-        return self.start()
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
+        return self.start()  # ``with Viewer(...)`` serves; leaving it closes (Closing)
