@@ -74,7 +74,7 @@ def test_a_missing_mesh_is_skipped(tmp_path: object) -> None:
     ],
 )
 def test_quaternions_round_trip(rpy: tuple[float, float, float]) -> None:
-    R = rpy_matrix(*rpy)
+    R = rpy_matrix(rpy)
     q = matrix_to_wxyz(R)
     assert np.linalg.norm(q) == pytest.approx(1.0)
     assert q[0] >= 0.0

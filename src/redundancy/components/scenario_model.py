@@ -19,6 +19,7 @@ import numpy.typing as npt
 
 from ..core.types import LimitValue, Mode, RedundantAxesMask, RightLeft
 from ..model import RobotDescription
+from ..model.rotations import rpy_matrix
 from ..rtc.errors import SourceLocation
 
 __all__ = [
@@ -200,19 +201,4 @@ class Scenario:
 def rpy_to_matrix(rpy_deg: tuple[float, float, float] | list[float]) -> npt.NDArray[np.float64]:
     """Roll, pitch, yaw [deg] → R = Rz(yaw)·Ry(pitch)·Rx(roll) (rotations about fixed axes x,
     then y, then z; the URDF convention)."""
-    r, p, y = (math.radians(float(v)) for v in rpy_deg)
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
+    return rpy_matrix([math.radians(float(v)) for v in rpy_deg])

@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .rotations import rpy_matrix
+
 __all__ = [
     "BOX",
     "CAPSULE",
@@ -44,24 +46,6 @@ __all__ = [
 
 CAPSULE = "capsule"  # a sphere is a capsule of zero length
 BOX = "box"
-
-
-def rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
-    """The rotation R = Rz(yaw) Ry(pitch) Rx(roll) of URDF's fixed-axis rpy (rad)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ import pinocchio as pin
 
 from redundancy.model import RobotDescription
 from redundancy.model.meshes import MeshError, mesh_path
+from redundancy.model.rotations import rpy_matrix
 
 __all__ = [
     "RobotPoser",
@@ -70,20 +71,6 @@ class Visual:
     def rgb255(self) -> tuple[int, int, int]:
         r, g, b, _ = self.rgba
         return (round(255 * r), round(255 * g), round(255 * b))
-
-
-def rpy_matrix(roll: float, pitch: float, yaw: float) -> FloatArray:
-    """URDF ``rpy``: R = Rz(yaw) · Ry(pitch) · Rx(roll)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
 
 
 def matrix_to_wxyz(R: npt.ArrayLike) -> FloatArray:
@@ -176,7 +163,7 @@ def read_visuals(urdf: str | Path) -> list[Visual]:
             xyz = _floats(None if origin_el is None else origin_el.get("xyz"), 3, (0.0, 0.0, 0.0))
             rpy = _floats(None if origin_el is None else origin_el.get("rpy"), 3, (0.0, 0.0, 0.0))
             origin = np.eye(4)
-            origin[:3, :3] = rpy_matrix(*rpy)
+            origin[:3, :3] = rpy_matrix(rpy)
             origin[:3, 3] = xyz
             material = visual.find("material")
             rgba = _rgba(material)

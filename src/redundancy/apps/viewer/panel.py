@@ -44,8 +44,9 @@ from redundancy.components.ports import port_catalog
 from redundancy.core.types import LimitValue, Mode, ReturnID, RightLeft
 from redundancy.model.description import SlotKind
 from redundancy.model.ports import PortLayout, poses_from_port
+from redundancy.model.rotations import rpy_matrix
 
-from .geometry import matrix_to_wxyz, rpy_matrix, wxyz_to_matrix
+from .geometry import matrix_to_wxyz, wxyz_to_matrix
 from .reach import Reach, check_reach
 from .session import CoreState, Snapshot, ViewerSession
 
@@ -314,7 +315,7 @@ class OperatorPanel:
         self._call("set_redundant_axes_limit", limit)
 
     def _set_offset(self) -> None:
-        R = rpy_matrix(*(math.radians(v) for v in self.offset_rpy.value))
+        R = rpy_matrix([math.radians(v) for v in self.offset_rpy.value])
         xyz = self.offset_xyz.value
         hg = [[*(float(v) for v in R[i]), float(xyz[i])] for i in range(3)]
         self._call("set_control_point_offset", int(RightLeft[self.offset_type.value]), hg)
