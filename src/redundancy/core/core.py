@@ -492,7 +492,11 @@ class RedundancySolutionCore(ReferenceCycle):
         self._workspace = Workspace.pack(arrays)
         for field, (owner, attr) in owners.items():
             setattr(owner, attr, self._workspace.views[field])
-        self._out_len = self.robot.n_slots + self._layout_xyzr_len + self.robot.n_redundant + 2
+        n_q, n_x, n_r = self.robot.n_slots, self._layout_xyzr_len, self.robot.n_redundant
+        self._out_len = n_q + n_x + n_r + 2
+        # what every compiled cycle reads back (ints and the view, not looked up per cycle)
+        self._out_split = (n_q, n_q + n_x, n_r)
+        self._col_result = self._workspace.views["col_result"]
 
     def _cancel_escape(self) -> None:
         monitor = getattr(self, "_escape", None)
@@ -724,7 +728,7 @@ class RedundancySolutionCore(ReferenceCycle):
             return None
         if qa.shape != (self._layout_q_len,) or xa.shape != (self._layout_xyzr_len,):
             return None
-        if ra.shape != (self.robot.n_redundant,):
+        if ra.shape != (self._out_split[2],):
             return None
         return qa, xa, ra, has_redun
 
@@ -738,16 +742,15 @@ class RedundancySolutionCore(ReferenceCycle):
         if not packed_cycle(q, xyzr, redun, has_redun, ws.F, ws.I, ws.L, out):
             return None
         self._last_q_port = q
-        n_q, n_x = self.robot.n_slots, self._layout_xyzr_len
-        d, closest, _, active = self._workspace.views["col_result"]
-        pairs = self.collision.link_pairs
+        n_q, n_qx, _ = self._out_split
+        d, closest, _, active = self._col_result.tolist()
         return CycleOutput(
             out[:n_q],
-            out[n_q : n_q + n_x],
-            out[n_q + n_x : -2],
+            out[n_q:n_qx],
+            out[n_qx:-2],
             out[-2:],
             None,
-            float(d) * 1e3,
-            pairs[int(closest)] if closest >= 0 else None,
+            d * 1e3,
+            self.collision.link_pairs[int(closest)] if closest >= 0 else None,
             active > 0,
         )
