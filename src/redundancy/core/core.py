@@ -35,8 +35,8 @@ from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
 from .output import CycleOutput
 from .plan import CyclePlan, make_plan
 from .reference import SWIVEL_MARGIN, ReferenceCycle
+from .service_state import saved_calls
 from .types import (
-    IDL_FIELDS,
     LimitValue,
     Mode,
     RedundantAxesMask,
@@ -50,21 +50,6 @@ from .workspace import COLLISION, PLAN_FIELDS, STATE_FIELDS, Workspace
 __all__ = ["CycleOutput", "RedundancySolutionCore"]
 
 UNBOUNDED = 20 * math.pi  # rad: the default range of an axis the model leaves unbounded
-
-
-def _saved_selection(saved: Mapping[str, Any]) -> RedundantAxesMask | dict[str, bool]:
-    """A saved selection: by axis name, or (states saved before the named forms) IDL fields."""
-    idl = {idl for idl, _ in IDL_FIELDS.values()}
-    if set(saved) == idl:
-        return RedundantAxesMask.from_idl(dict(saved))
-    return {str(k): v for k, v in saved.items()}
-
-
-def _saved_limits(saved: Mapping[str, Any]) -> RedundantLimit | dict[str, tuple[float, float]]:
-    """Saved limits: ``{axis: [lower, upper]}``, or (older states) the IDL structure."""
-    if all(isinstance(v, Mapping) for v in saved.values()):
-        return RedundantLimit.from_idl(dict(saved))
-    return {str(k): (float(v[0]), float(v[1])) for k, v in saved.items()}
 
 
 class RedundancySolutionCore(ReferenceCycle):
@@ -335,28 +320,10 @@ class RedundancySolutionCore(ReferenceCycle):
         """Apply a :meth:`service_state`, all of it or (a non-zero ``ReturnID``) nothing. Held
         control points and elbow angles are latched again at the next cycle, where the robot
         is then."""
-        try:
-            frame = OriginalFrame(*(float(v) for v in state["original_frame"]))
-            calls: list[tuple[str, tuple[Any, ...]]] = [
-                (
-                    "select_mode",
-                    (int(state["mode"]), int(state["type"]), bool(state["hold_other_arm"])),
-                ),
-                ("select_redundancy", (_saved_selection(state["redundancy"]),)),
-                ("set_redundant_axes_limit", (_saved_limits(state["limits"]),)),
-            ]
-            sides = (RightLeft.RIGHT, RightLeft.LEFT)[: self.kinematics.n_arms]
-            offsets = list(state["offsets"])
-            calls += [("set_control_point_offset", (int(s), offsets[s])) for s in sides]
-        except (
-            KeyError,
-            TypeError,
-            ValueError,
-            IndexError,
-            AttributeError,
-            OverflowError,
-        ) as error:
-            return ReturnID(ReturnCode.BAD_ARGUMENT, f"not a saved service state: {error!r}")
+        parsed = saved_calls(state, self.kinematics.n_arms)
+        if isinstance(parsed, str):
+            return ReturnID(ReturnCode.BAD_ARGUMENT, parsed)
+        frame, calls = parsed
         if not all(math.isfinite(v) for v in (frame.x, frame.y, frame.theta)):
             return ReturnID(ReturnCode.NOT_FINITE, "original_frame is not finite")
         far = self._frame_bound()
