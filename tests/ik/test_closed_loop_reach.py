@@ -188,3 +188,34 @@ def test_a_differential_base_escapes_by_turning_and_driving_in_lockstep() -> Non
     kin.update(goal * robot.to_si)
     collision.update_pinocchio(kin.data)
     assert collision.min_distance >= ref.config.collision_safe_distance + 0.01 - 1e-9
+
+
+def test_an_escape_blocked_by_the_collision_constraint_detours_through_home_in_lockstep() -> None:
+    """PR2, the default configuration: target 148 of seed 0, where the straight line to every
+    q* runs a hand into the base (missed after 5 escapes before the detour of algorithms §7.7);
+    the escape detours through the arms' home joints, reference (limits and velocities checked
+    every cycle) and compiled agree, and the target is reached."""
+    from redundancy.ik import random_targets
+
+    from ..core.loop import ClosedLoop
+
+    robot = rd.load_robot("pr2")
+    _, poses = random_targets(robot, 149, seed=0)
+    target = poses[148]
+    ref = rd.RedundancySolutionCore(robot=robot, implementation="reference")
+    fast = rd.RedundancySolutionCore(robot=robot)
+    for core in (ref, fast):
+        core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
+    loop = ClosedLoop(ref, robot.home_port())
+    detoured = 0
+    monitors = [core._escape for core in (ref, fast)]
+    assert monitors[0] is not None and monitors[1] is not None
+    for _ in range(3000):
+        b = fast.execute(loop.q.copy(), target)
+        a = loop.step(target)
+        np.testing.assert_allclose(b.q_ref_out, a.q_ref_out, atol=1e-7, rtol=0)
+        assert a.escaping == b.escaping and monitors[0].detouring == monitors[1].detouring
+        detoured += int(monitors[0].detouring)
+        if a.status_out[0] == 1.0:
+            break
+    assert a.status_out[0] == 1.0 and detoured > 0

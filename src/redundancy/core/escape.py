@@ -330,6 +330,15 @@ class EscapeMonitor:
         self._progress = np.zeros(self.window)  # the distance to q* over the last window
         self._cycles = 0
         self.last_goal: np.ndarray | None = None  # q* of the latest escape (port units)
+        # the detour (§7.7): q* with the moving arms' joints at home's, the goal while detouring
+        robot = core.robot
+        self._arm_columns = [
+            np.array(robot.active_arm(name), dtype=np.int64) for name in core.kinematics.arm_names
+        ]
+        self._home = (robot.home_port() * robot.to_si)[list(robot.active)]  # arms: not in O
+        self._final = np.zeros_like(core._escape_goal)  # q* (active, SI, in O)
+        self.detouring = False  # the goal is the detour's waypoint, q* next
+        self._detoured = False  # this escape has taken its detour
         self._handover = np.zeros((n_arms, 2))  # per moving hand [mm, rad]: hand over within
 
     # ------------------------------------------------------------------ transitions
@@ -402,7 +411,10 @@ class EscapeMonitor:
             self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
             return
         dist = self._distance(np.asarray(out.q_ref_out, dtype=float), self.core._escape_goal)
-        if dist <= 0.5:  # at q* (a differential base: but for its sideways offset)
+        if dist <= 0.5:  # at the goal (a differential base: but for its sideways offset)
+            if self.detouring:  # at the waypoint: on to q*
+                self._head_for(self._final, detour=False)
+                return
             self._stop()
             self.state[:2] = 0
             self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
@@ -411,13 +423,40 @@ class EscapeMonitor:
         old = self._progress[k]
         if self._cycles >= self.window and old - dist < min(
             ESCAPE_SPEED * self.window, 0.5 * old
-        ):  # q* no nearer at a tenth of the velocity limits (nor halved): blocked, give up
+        ):  # the goal no nearer at a tenth of the velocity limits (nor halved): blocked
+            if self.detouring:  # the waypoint blocked: on to q* from here
+                self._head_for(self._final, detour=False)
+                return
+            if cfg.collision_avoidance and not self._detoured:
+                # held by the collision constraint on the straight line to q* (a hand against
+                # the body): detour through the moving arms' home joints, then q*
+                self._head_for(self._waypoint(), detour=True)
+                return
             self._stop()
             self.state[:2] = 0
             self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
             return
         self._progress[k] = dist
         self._cycles += 1
+
+    def _waypoint(self) -> np.ndarray:
+        """The detour's waypoint (active, SI, in O): q* with the joints of the moving arms at
+        their ``home`` values (every shipped home is clear of self-collision), the other
+        coordinates (vehicle, trunk, a held arm) at q*'s."""
+        goal = self._final.copy()
+        for a in np.flatnonzero(self.moving):
+            cols = self._arm_columns[int(a)]
+            goal[cols] = self._home[cols]
+        return goal
+
+    def _head_for(self, goal: np.ndarray, detour: bool) -> None:
+        """Attract toward ``goal`` (active, SI, in O) from now on, the progress window anew;
+        ``detour``: it is the waypoint (q* after it)."""
+        self.core._escape_goal[:] = goal
+        self.detouring = detour
+        self._detoured = self._detoured or detour
+        self._progress[:] = 0.0
+        self._cycles = 0
 
     def _distance(self, q: np.ndarray, goal: np.ndarray) -> float:
         """How many cycles at the velocity limits the configuration ``q`` (port units) is from
@@ -508,6 +547,9 @@ class EscapeMonitor:
             return
         self.last_goal = result.q
         core._escape_goal[:] = goal
+        self._final[:] = goal
+        self.detouring = False
+        self._detoured = False
         core._escape_arm[:] = self.moving
         self.target[:] = x
         # hand over within the hand-over distance, and nearer than half the error at the stall
