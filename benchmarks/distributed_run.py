@@ -25,11 +25,14 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .report import table
+
+if TYPE_CHECKING:
+    from redundancy.apps.session.supervision import DistributedRun
 
 __all__ = ["section"]
 
@@ -43,9 +46,31 @@ def _cpu_s(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _distributed_run(
+    scenario: str, period_s: float | None, supervise: Callable[[DistributedRun], None]
+) -> Any:
+    """``scenario`` distributed (outputs into a scratch folder: no video, no plots), with
+    ``supervise`` called after every poll; the RunResult."""
+    from redundancy.apps.session import RunOptions, run_scenario
+
+    with tempfile.TemporaryDirectory() as folder:
+        return run_scenario(
+            RunOptions(
+                scenario,
+                out=Path(folder),
+                period_s=period_s,
+                video=False,
+                plots=False,
+                progress=False,
+                distributed=True,
+                supervise=supervise,
+            ),
+            echo=lambda line: None,
+        )
+
+
 def measure(scenario: str) -> tuple[dict[str, Any], dict[str, float], Any, Any]:
     from redundancy.apps.session import RunOptions, run_scenario
-    from redundancy.apps.session.distributed import DistributedRun
 
     cpu: dict[str, float] = {}
     last = [0.0]
@@ -60,19 +85,7 @@ def measure(scenario: str) -> tuple[dict[str, Any], dict[str, float], Any, Any]:
             if value is not None:
                 cpu[name] = value
 
-    with tempfile.TemporaryDirectory() as folder:
-        distributed = run_scenario(
-            RunOptions(
-                scenario,
-                out=Path(folder),
-                video=False,
-                plots=False,
-                progress=False,
-                distributed=True,
-                supervise=sample,
-            ),
-            echo=lambda line: None,
-        )
+    distributed = _distributed_run(scenario, None, sample)
     inproc = run_scenario(
         RunOptions(scenario, out=None, video=False, log=False, plots=False, progress=False),
         echo=lambda line: None,
@@ -140,8 +153,6 @@ def measure_realtime(
     ``"supervisor"``) the CPU seconds and wall seconds of the stepping window: from the first
     poll that saw the simulator's ``q_cur_out`` (the processes stepping) to the last poll before
     they stop."""
-    from redundancy.apps.session import RunOptions, run_scenario
-    from redundancy.apps.session.distributed import DistributedRun
 
     first: dict[str, tuple[float, float]] = {}
     last: dict[str, tuple[float, float]] = {}
@@ -162,20 +173,7 @@ def measure_realtime(
         last["supervisor"] = (now, mine)
 
     load = os.getloadavg()[0]
-    with tempfile.TemporaryDirectory() as folder:
-        result = run_scenario(
-            RunOptions(
-                scenario,
-                out=Path(folder),
-                period_s=period_s,
-                video=False,
-                plots=False,
-                progress=False,
-                distributed=True,
-                supervise=sample,
-            ),
-            echo=lambda line: None,
-        )
+    result = _distributed_run(scenario, period_s, sample)
     window = {
         name: (last[name][1] - first[name][1], last[name][0] - first[name][0])
         for name in last

@@ -26,7 +26,6 @@ Run alone: ``python -m benchmarks.lean_step [--quick]``.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import tempfile
 import time
@@ -37,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from .report import table
+from .report import quick_main, table
 
 __all__ = ["LOG_GOAL", "STEP_GOAL", "section"]
 
@@ -336,13 +335,7 @@ def section(quick: bool = False) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m benchmarks.lean_step", description=__doc__.split("\n")[0]
-    )
-    parser.add_argument("--quick", action="store_true", help="the short scenario, one run each")
-    args = parser.parse_args(argv)
-    section(quick=args.quick)
-    return 0
+    return quick_main("python -m benchmarks.lean_step", __doc__, section, argv)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ Run alone: ``python -m benchmarks.realtime_factor [--quick]``.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 import tempfile
@@ -29,7 +28,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .report import table
+from .report import quick_main, table
 
 __all__ = ["GOAL", "section"]
 
@@ -155,13 +154,7 @@ def section(quick: bool = False) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m benchmarks.realtime_factor", description=__doc__.split("\n")[0]
-    )
-    parser.add_argument("--quick", action="store_true", help="the short scenario, one run each")
-    args = parser.parse_args(argv)
-    section(quick=args.quick)
-    return 0
+    return quick_main("python -m benchmarks.realtime_factor", __doc__, section, argv)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ import os
 import platform
 import subprocess
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from datetime import datetime
 from importlib import metadata
 from pathlib import Path
@@ -96,3 +96,17 @@ def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
         + "|"
     )
     return [line(header), rule, *(line(r) for r in rows)]
+
+
+def quick_main(
+    prog: str, doc: str, section: Callable[..., object], argv: Sequence[str] | None
+) -> int:
+    """The command line of a benchmark whose only option is ``--quick`` (the short scenario,
+    one run each): parse ``argv`` and run ``section(quick=...)``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog=prog, description=doc.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="the short scenario, one run each")
+    args = parser.parse_args(argv)
+    section(quick=args.quick)
+    return 0
