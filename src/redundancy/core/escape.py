@@ -18,6 +18,7 @@ Three parts:
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -34,6 +35,7 @@ if TYPE_CHECKING:
     from ..model import RobotDescription
     from ..model.ports import PortLayout
     from .config import CoreConfig
+    from .escape_path import EscapePathPlanner, PathResult
     from .plan import CyclePlan
 
 __all__ = [
@@ -51,7 +53,12 @@ ESCAPE_SPEED = 0.1
 """An escape gives up when, over a window, its distance to q* (in cycles at the velocity
 limits) dropped by less than this share of the window's cycles and by less than half."""
 CLEARANCE_MARGIN = 0.01
-"""m: q* keeps its collision shapes this much farther apart than the core's safe distance."""
+"""m: q* keeps its collision shapes this much farther apart than the core's safe distance (and
+so does every leg of a path around the body, :mod:`.escape_path`)."""
+PATH_SEARCHES = 3
+"""Path searches per escape at most (:mod:`.escape_path`): at its start, and at a blocked leg."""
+ADVANCE = 1.0
+"""Cycles (at the velocity limits): a path's intermediate waypoint this near is passed."""
 
 
 @njit(cache=True)
@@ -340,6 +347,11 @@ class EscapeMonitor:
         self.detouring = False  # the goal is the detour's waypoint, q* next
         self._detoured = False  # this escape has taken its detour
         self._handover = np.zeros((n_arms, 2))  # per moving hand [mm, rad]: hand over within
+        # the path around the body (.escape_path): the waypoints after the current goal
+        self._planner: EscapePathPlanner | None = None  # built at the first search
+        self._legs: list[np.ndarray] = []
+        self._searches = 0  # path searches of this escape
+        self.last_path: PathResult | None = None  # the latest search's result
 
     # ------------------------------------------------------------------ transitions
     def cancel(self) -> None:
@@ -352,6 +364,7 @@ class EscapeMonitor:
 
     def _stop(self) -> None:
         self.escaping = False
+        self._legs = []
         self.core._escape_arm[:] = 0
 
     def before(self, xyzr_in: Any) -> None:
@@ -410,7 +423,11 @@ class EscapeMonitor:
             self.state[:2] = 0
             self.state[2] = 0 if self.escapes < cfg.escape_attempts else 1
             return
-        dist = self._distance(np.asarray(out.q_ref_out, dtype=float), self.core._escape_goal)
+        q = np.asarray(out.q_ref_out, dtype=float)
+        dist = self._distance(q, self.core._escape_goal, waypoint=bool(self._legs))
+        if self._legs and dist <= ADVANCE:  # a path's waypoint passed: on to the next leg
+            self._head_for(self._legs.pop(0), detour=False)
+            return
         if dist <= 0.5:  # at the goal (a differential base: but for its sideways offset)
             if self.detouring:  # at the waypoint: on to q*
                 self._head_for(self._final, detour=False)
@@ -427,6 +444,8 @@ class EscapeMonitor:
             if self.detouring:  # the waypoint blocked: on to q* from here
                 self._head_for(self._final, detour=False)
                 return
+            if cfg.collision_avoidance and self._searches < PATH_SEARCHES and self._follow_path(q):
+                return  # a path around the body from here (.escape_path)
             if cfg.collision_avoidance and not self._detoured:
                 # held by the collision constraint on the straight line to q* (a hand against
                 # the body): detour through the moving arms' home joints, then q*
@@ -458,16 +477,76 @@ class EscapeMonitor:
         self._progress[:] = 0.0
         self._cycles = 0
 
-    def _distance(self, q: np.ndarray, goal: np.ndarray) -> float:
+    def _follow_path(self, q: np.ndarray) -> bool:
+        """Search a collision-free path (:mod:`.escape_path`) from the command ``q`` (port
+        units) to q*; when one is found, head for its first waypoint (the others next) and say
+        True. The planned coordinates: those the cycle moves but for the vehicle (the robot's
+        distances to itself do not depend on it); the vehicle's waypoints: a holonomic base
+        moves in proportion to the path's length (every leg as long in time as it can be), a
+        differential one toward q*'s pose throughout."""
+        from .escape_path import EscapePathPlanner
+
+        core = self.core
+        cfg = core.config
+        if self._planner is None:
+            self._planner = EscapePathPlanner(core.robot)
+        planner = self._planner
+        self._searches += 1
+        x_virtual = np.asarray(q, dtype=float) * core.robot.to_si
+        vs = core._vehicle_slots
+        vehicle = [c for c in core._vehicle if c >= 0]
+        if vs[0] >= 0:
+            x_virtual[vs[0]], x_virtual[vs[1]], x_virtual[vs[2]] = core._frame.to_original(
+                x_virtual[vs[0]], x_virtual[vs[1]], x_virtual[vs[2]]
+            )
+        start = core._active_in_original(q)
+        planned = core._plan.free.astype(bool)
+        planned[vehicle] = False
+        result = planner.plan(
+            x_virtual,
+            start,
+            self._final,
+            planned,
+            core._plan.lower,
+            core._plan.upper,
+            cfg.collision_safe_distance + CLEARANCE_MARGIN,
+            seed=1000 * self.escapes + self._searches,
+        )
+        self.last_path = result
+        if result.waypoints is None:
+            return False
+        legs = result.waypoints
+        if vehicle and not core._differential and len(legs) > 1:
+            cols = np.flatnonzero(planned)
+            w = planner.weight[cols]
+            points = [start, *legs]
+            lengths = np.array([
+                float(np.linalg.norm((b[cols] - a[cols]) * w))
+                for a, b in itertools.pairwise(points)
+            ])  # fmt: skip
+            total = float(lengths.sum())
+            if total > 0.0:
+                fractions = np.cumsum(lengths) / total
+                for leg, f in zip(legs[:-1], fractions[:-1], strict=True):
+                    leg[vehicle] = start[vehicle] + f * (self._final[vehicle] - start[vehicle])
+        self._legs = [leg.copy() for leg in legs[1:]]
+        self._head_for(legs[0], detour=False)
+        return True
+
+    def _distance(self, q: np.ndarray, goal: np.ndarray, waypoint: bool = False) -> float:
         """How many cycles at the velocity limits the configuration ``q`` (port units) is from
         ``goal`` (active, SI, in O), over the coordinates the cycle moves; for a differential
-        base its position counts along its heading only (it cannot step sideways)."""
+        base its position counts along its heading only (it cannot step sideways), and not at
+        all toward a path's intermediate ``waypoint`` (there the base keeps q*'s goal)."""
         core = self.core
         xa = core._active_in_original(q)
         free = core._plan.free.astype(bool)
         step = core._velocity * core.period
         d = np.abs(goal - xa)
-        if core._differential:  # the turn-drive-turn path (drive_goal)
+        if core._differential and waypoint:
+            free = free.copy()
+            free[list(core._vehicle)] = False
+        elif core._differential:  # the turn-drive-turn path (drive_goal)
             cx, cy, ct = core._vehicle
             gx, gy, gt = (float(goal[i]) for i in (cx, cy, ct))
             _, heading = drive_goal(float(xa[cx]), float(xa[cy]), float(xa[ct]), gx, gy, gt)
@@ -550,6 +629,10 @@ class EscapeMonitor:
         self._final[:] = goal
         self.detouring = False
         self._detoured = False
+        self._legs = []
+        self._searches = 0
+        if cfg.collision_avoidance:  # the straight line into the body: a path around it
+            self._follow_path(q)
         core._escape_arm[:] = self.moving
         self.target[:] = x
         # hand over within the hand-over distance, and nearer than half the error at the stall
