@@ -190,12 +190,19 @@ def test_a_differential_base_escapes_by_turning_and_driving_in_lockstep() -> Non
     assert collision.min_distance >= ref.config.collision_safe_distance + 0.01 - 1e-9
 
 
-def test_an_escape_blocked_by_the_collision_constraint_detours_through_home_in_lockstep() -> None:
-    """PR2, the default configuration: target 148 of seed 0, where the straight line to every
-    q* runs a hand into the base (missed after 5 escapes before the detour of algorithms §7.7);
-    the escape detours through the arms' home joints, reference (limits and velocities checked
-    every cycle) and compiled agree, and the target is reached."""
+def test_an_escape_blocked_by_the_collision_constraint_detours_through_home_in_lockstep(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """PR2, the default configuration but for the path search (algorithms §7.7 item 5, off
+    here: the detour is its fallback when no path is found): target 148 of seed 0, where the
+    straight line to every q* runs a hand into the base (missed after 5 escapes before the
+    detour of algorithms §7.7); the escape detours through the arms' home joints, reference
+    (limits and velocities checked every cycle) and compiled agree, and the target is
+    reached."""
+    from redundancy.core import escape
     from redundancy.ik import random_targets
+
+    monkeypatch.setattr(escape, "PATH_SEARCHES", 0)
 
     from ..core.loop import ClosedLoop
 

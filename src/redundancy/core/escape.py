@@ -631,8 +631,8 @@ class EscapeMonitor:
         self._detoured = False
         self._legs = []
         self._searches = 0
-        if cfg.collision_avoidance:  # the straight line into the body: a path around it
-            self._follow_path(q)
+        if cfg.collision_avoidance and PATH_SEARCHES > 0:  # a path around the body, when
+            self._follow_path(q)  # the straight line runs into it
         core._escape_arm[:] = self.moving
         self.target[:] = x
         # hand over within the hand-over distance, and nearer than half the error at the stall
