@@ -225,10 +225,14 @@ class IKSolver:
         attempt = 0
         success = False
         start_virtual = x_virtual.copy()
+        kept: tuple[np.ndarray, np.ndarray] | None = None  # slots, values kept for the restart
         for attempt in range(max_restarts + 1):
             if attempt > 0 or not from_start:
                 x_virtual = start_virtual.copy()
                 x_virtual[self._active] = self._random_start(rng, x_active, free, lower, upper)
+                if kept is not None:  # a solution but for one arm's collision: redraw that arm
+                    x_virtual[kept[0]] = kept[1]
+                    kept = None
             ok, its = descend(
                 x_virtual,
                 self._K,
@@ -257,6 +261,9 @@ class IKSolver:
                 if ok and clearance is not None and distance < clearance:
                     ok = False  # in (or too near) self-collision: another start
                     score += 1.0  # a collision-free near miss ranks above it
+                    slots = self._kept_slots(collision, arms, free)
+                    if slots.size:
+                        kept = (slots, x_virtual[slots].copy())
             if ok or best is None or score < best[0]:  # a success is the result
                 best = (score, x_virtual.copy(), w.copy(), distance)
             if ok:
@@ -286,6 +293,28 @@ class IKSolver:
             time_s=time.perf_counter() - t0,
             min_distance_mm=distance * 1e3,
         )
+
+    def _kept_slots(
+        self, collision: CollisionKinematics, arms: list[int], free: np.ndarray
+    ) -> np.ndarray:
+        """After a solution whose closest collision pair is too near: the virtual slots the
+        next restart keeps — every free coordinate but the joints of the controlled arms that
+        move that pair's distance (its distance row); none (a full restart) when that is every
+        controlled arm, or none of them."""
+        closest = collision.closest
+        rows = np.flatnonzero(collision.row_pair[: collision.n_rows] == closest)
+        if closest < 0 or rows.size == 0 or len(arms) < 2:
+            return np.zeros(0, dtype=np.int64)
+        row = collision.rows[int(rows[0])]
+        redraw = [
+            a for a in arms if np.any(row[self._arm_cols[self._arms[a]]] != 0.0)
+        ]  # fmt: skip
+        if not redraw or len(redraw) == len(arms):
+            return np.zeros(0, dtype=np.int64)
+        keep = free != 0
+        for a in redraw:
+            keep[self._arm_cols[self._arms[a]]] = False
+        return self._active[keep]
 
     def _collision_check(self) -> CollisionKinematics | None:
         """The collision distances of the robot (None without collision pairs)."""
