@@ -298,6 +298,7 @@ class EscapeHost(Protocol):
     _velocity: np.ndarray
     _differential: bool
     _vehicle: tuple[int, int, int]
+    _vehicle_slots: list[int]
     _layout_xyzr_out: PortLayout
     _held_pose: np.ndarray
     _held_swivel: np.ndarray

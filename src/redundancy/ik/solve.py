@@ -314,7 +314,8 @@ class IKSolver:
         keep = free != 0
         for a in redraw:
             keep[self._arm_cols[self._arms[a]]] = False
-        return self._active[keep]
+        slots: np.ndarray = self._active[keep]
+        return slots
 
     def _collision_check(self) -> CollisionKinematics | None:
         """The collision distances of the robot (None without collision pairs)."""
