@@ -22,6 +22,7 @@ KERNEL_FILES = (
     "kinematics/distance.py",
     "core/compiled.py",
     "core/escape.py",
+    "core/escape_path.py",
     "core/lead.py",
     "solver/compiled.py",
     "solver/differential.py",
