@@ -31,12 +31,8 @@ from typing import TYPE_CHECKING, Protocol, TextIO
 from redundancy.apps.arguments import add_robot_option, positive_float
 
 if TYPE_CHECKING:
-    import numpy as np
-    import numpy.typing as npt
-
+    from redundancy.arrays import FloatArray
     from redundancy.model import RobotDescription
-
-    FloatArray = npt.NDArray[np.float64]
 
 __all__ = ["DESCRIPTION", "HELP", "NAME", "comfortable_pose", "configure", "run"]
 

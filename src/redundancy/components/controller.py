@@ -54,8 +54,8 @@ import math
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.rtc import TimedDoubleSeq
 
 from ..model import DEFAULT_ROBOT, RobotDescription, load_robot
@@ -69,7 +69,6 @@ from .staleness import StaleWatch, max_age_parameter
 
 __all__ = ["SmartPalController"]
 
-FloatArray = npt.NDArray[np.float64]
 
 COMPONENT = ComponentType.CONTROLLER
 

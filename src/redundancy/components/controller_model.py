@@ -34,6 +34,8 @@ from collections.abc import Mapping
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import FloatArray, IndexArray
+
 from ..kinematics.omni_drive import OmniDrive
 from ..model.description import RobotDescription, SlotKind
 
@@ -47,8 +49,6 @@ __all__ = [
     "drive_of",
 ]
 
-FloatArray = npt.NDArray[np.float64]
-IndexArray = npt.NDArray[np.intp]
 
 _VEHICLE_KINDS = (SlotKind.VEHICLE_X, SlotKind.VEHICLE_Y, SlotKind.VEHICLE_THETA)
 

@@ -85,8 +85,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.core import CycleOutput, RedundancySolutionCore
 from redundancy.core.types import (
     LimitValue,
@@ -122,7 +122,6 @@ __all__ = [
     "state_layout",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 
 INTERFACE = "RedundancyConfig"
 MAX_STATE_FILE_BYTES = 1 << 20

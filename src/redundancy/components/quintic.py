@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Quintic", "quintic_blend", "time_law"]
+from redundancy.arrays import FloatArray
 
-FloatArray = npt.NDArray[np.float64]
+__all__ = ["Quintic", "quintic_blend", "time_law"]
 
 
 def quintic_blend(u: float) -> float:

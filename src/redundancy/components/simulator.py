@@ -51,6 +51,7 @@ from typing import Any, cast
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.kinematics.omni_drive import OmniDrive
 from redundancy.model import DEFAULT_ROBOT, RobotDescription, load_robot
 from redundancy.model.ports import PortLayout, validate
@@ -73,7 +74,6 @@ from .staleness import StaleWatch, max_age_parameter
 
 __all__ = ["MAX_TIMESTEP_S", "VEHICLE_LAYOUT", "SimulatorComponent", "StepHook"]
 
-FloatArray = npt.NDArray[np.float64]
 StepHook = Callable[[float], None]
 """Called after every simulator step with the cycle time ``now`` [s]."""
 

@@ -54,6 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.rtc import TimedDoubleSeq
 
 from ..model import DEFAULT_ROBOT, RobotDescription, SlotKind, load_robot
@@ -74,7 +75,6 @@ from .trajectory_channels import AxisGroup, TrajectoryGenerator
 
 __all__ = ["AXIS_TARGET_PORTS", "HAND_TARGET_PORTS", "TrajectoryCalculation"]
 
-FloatArray = npt.NDArray[np.float64]
 
 COMPONENT = ComponentType.TRAJECTORY
 HAND_TARGET_PORTS = {"xyzR_R_final_in": "right", "xyzR_L_final_in": "left"}

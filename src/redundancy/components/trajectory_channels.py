@@ -28,13 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import FloatArray, IndexArray
+
 from .quintic import Quintic
 from .trajectory_so3 import body_rates, exp_so3, log_so3, orthonormalize
 
 __all__ = ["AxisGroup", "LinearChannel", "RotationChannel", "TrajectoryGenerator"]
-
-FloatArray = npt.NDArray[np.float64]
-IndexArray = npt.NDArray[np.intp]
 
 
 class LinearChannel:

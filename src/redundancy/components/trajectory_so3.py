@@ -23,6 +23,8 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
+
 __all__ = [
     "body_rates",
     "exp_so3",
@@ -32,7 +34,6 @@ __all__ = [
     "right_jacobian",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 
 _SERIES_BELOW = 0.1  # rad: Taylor series of the scalar functions below this angle
 _SERIES_TERMS = 7

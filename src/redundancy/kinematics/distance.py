@@ -269,6 +269,51 @@ def _point_box_rc(p: np.ndarray, R: np.ndarray, c: np.ndarray, h: np.ndarray) ->
 
 
 @njit(cache=True)
+def _edges_to_box(
+    Ra: np.ndarray,
+    ca: np.ndarray,
+    ha: np.ndarray,
+    Rb: np.ndarray,
+    cb: np.ndarray,
+    hb: np.ndarray,
+    best: float,
+    on_b: np.ndarray,
+    on_a: np.ndarray,
+    n: np.ndarray,
+    sign: float,
+    scratch: np.ndarray,
+) -> float:
+    """The 12 edges of box a (vertex pairs differing in one bit) against box b: where an edge
+    comes closer than ``best`` [m], its distance is the new best, ``on_b``/``on_a`` take the
+    witnesses on box b and on the edge, ``n`` the normal from box b times ``sign``."""
+    p = scratch[20:23]
+    q = scratch[23:26]
+    ta = scratch[26:29]
+    tb = scratch[29:32]
+    tn = scratch[32:35]
+    for k in range(8):
+        for bit in (1, 2, 4):
+            if k & bit:
+                continue
+            _box_vertex(Ra, ca, ha, k, p)
+            _box_vertex(Ra, ca, ha, k | bit, q)
+            if best < 1e300:  # an edge whose midpoint is too far cannot be closer
+                half = 0.5 * math.sqrt((q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (q[2] - p[2]) ** 2)
+                for i in range(3):
+                    tb[i] = 0.5 * (p[i] + q[i])
+                if _point_box_rc(tb, Rb, cb, hb) - half >= best:
+                    continue
+            d = segment_box(p, q, Rb, cb, hb, ta, tb, tn, scratch)
+            if d < best:
+                best = d
+                on_a[:] = ta
+                on_b[:] = tb
+                for i in range(3):
+                    n[i] = sign * tn[i]
+    return best
+
+
+@njit(cache=True)
 def _box_box(
     R1: np.ndarray,
     c1: np.ndarray,
@@ -283,52 +328,11 @@ def _box_box(
 ) -> float:
     """Signed distance of box 1 to box 2 (see the module docstring), witnesses and normal
     (``scratch``: 35 floats)."""
-    best = 1e300
-    p = scratch[20:23]
-    q = scratch[23:26]
-    ta = scratch[26:29]
-    tb = scratch[29:32]
-    tn = scratch[32:35]
-    # the 12 edges of box 1 against box 2: vertex pairs differing in one bit
-    for k in range(8):
-        for bit in (1, 2, 4):
-            if k & bit:
-                continue
-            _box_vertex(R1, c1, h1, k, p)
-            _box_vertex(R1, c1, h1, k | bit, q)
-            if best < 1e300:  # an edge whose midpoint is too far cannot be closer
-                half = 0.5 * math.sqrt((q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (q[2] - p[2]) ** 2)
-                for i in range(3):
-                    tb[i] = 0.5 * (p[i] + q[i])
-                if _point_box_rc(tb, R2, c2, h2) - half >= best:
-                    continue
-            d = segment_box(p, q, R2, c2, h2, ta, tb, tn, scratch)
-            if d < best:
-                best = d
-                wa[:] = ta
-                wb[:] = tb
-                n[:] = tn
-    # the 12 edges of box 2 against box 1 (its vertices included: a plate pierced by a rod
-    # overlaps with no edge of the plate in the rod)
-    for k in range(8):
-        for bit in (1, 2, 4):
-            if k & bit:
-                continue
-            _box_vertex(R2, c2, h2, k, p)
-            _box_vertex(R2, c2, h2, k | bit, q)
-            half = 0.5 * math.sqrt((q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (q[2] - p[2]) ** 2)
-            for i in range(3):
-                tb[i] = 0.5 * (p[i] + q[i])
-            if _point_box_rc(tb, R1, c1, h1) - half >= best:
-                continue
-            d = segment_box(p, q, R1, c1, h1, ta, tb, tn, scratch)
-            if d < best:
-                best = d
-                wa[:] = tb  # on box 1
-                wb[:] = ta  # on the edge of box 2
-                for i in range(3):
-                    n[i] = -tn[i]  # moving box 2 against box 1's normal frees it
-    return best
+    # the edges of box 1 against box 2, then those of box 2 against box 1 (its vertices
+    # included: a plate pierced by a rod overlaps with no edge of the plate in the rod);
+    # moving box 2 against box 1's normal frees it
+    best = _edges_to_box(R1, c1, h1, R2, c2, h2, 1e300, wb, wa, n, 1.0, scratch)
+    return _edges_to_box(R2, c2, h2, R1, c1, h1, best, wa, wb, n, -1.0, scratch)
 
 
 @njit(cache=True)

@@ -48,11 +48,12 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
+
 from ..model.description import RobotDescription, WheelDescription
 
 __all__ = ["OmniDrive"]
 
-FloatArray = npt.NDArray[np.float64]
 
 _RANK_TOLERANCE = 1e-9
 

@@ -15,11 +15,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.sim import Mode, Simulator
 
-FloatArray = npt.NDArray[np.float64]
 CONTROL_PERIOD_S = 0.001
 FREQ_HZ = 0.25
 VEHICLE_AMP = np.array([0.5, 0.2, 0.4])  # m, m, rad

@@ -45,6 +45,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.model import RobotDescription, load_robot
 from redundancy.sim.joints import SimJoints, sim_joints
 from redundancy.sim.mjcf import SERVO_SUFFIX, ServoParams, build_model
@@ -52,7 +53,6 @@ from redundancy.sim.mjcf import SERVO_SUFFIX, ServoParams, build_model
 __all__ = ["DEFAULT_URDF", "Mode", "Simulator"]
 
 Mode = Literal["high_gain", "dynamic"]
-FloatArray = npt.NDArray[np.float64]
 ArrayLike = Sequence[float] | npt.NDArray[np.floating]
 
 DEFAULT_URDF: Final[Path] = load_robot().urdf_path

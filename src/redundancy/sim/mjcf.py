@@ -334,23 +334,15 @@ def _look_at_quat(eye: Sequence[float], target: Sequence[float]) -> npt.NDArray[
 def _add_scene(spec: mujoco.MjSpec, carrier: mujoco.MjsBody) -> None:
     """Floor, sky, light and the cameras; the tracking camera on ``carrier`` (the body the
     base's θ joint moves, or the root body)."""
-    sky = spec.add_texture()
-    sky.name = "skybox"
-    sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
-    sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
-    sky.rgb1 = (0.55, 0.68, 0.85)
-    sky.rgb2 = (0.95, 0.95, 0.97)
-    sky.width = 256
-    sky.height = 256
-
-    checker = spec.add_texture()
-    checker.name = "floor_checker"
-    checker.type = mujoco.mjtTexture.mjTEXTURE_2D
-    checker.builtin = mujoco.mjtBuiltin.mjBUILTIN_CHECKER
-    checker.rgb1 = (0.82, 0.82, 0.80)
-    checker.rgb2 = (0.62, 0.64, 0.66)
-    checker.width = 512
-    checker.height = 512
+    texture, builtin = mujoco.mjtTexture, mujoco.mjtBuiltin
+    spec.add_texture(
+        name="skybox", type=texture.mjTEXTURE_SKYBOX, builtin=builtin.mjBUILTIN_GRADIENT,
+        rgb1=(0.55, 0.68, 0.85), rgb2=(0.95, 0.95, 0.97), width=256, height=256,
+    )  # fmt: skip
+    spec.add_texture(
+        name="floor_checker", type=texture.mjTEXTURE_2D, builtin=builtin.mjBUILTIN_CHECKER,
+        rgb1=(0.82, 0.82, 0.80), rgb2=(0.62, 0.64, 0.66), width=512, height=512,
+    )  # fmt: skip
 
     floor_mat = spec.add_material()
     floor_mat.name = "floor"

@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from redundancy.arrays import BoolArray, FloatArray
 from redundancy.core import CoreConfig, Mode, RightLeft
 from redundancy.model import RobotDescription
 from redundancy.model.ports import PortLayout
@@ -67,8 +68,6 @@ __all__ = [
     "rotation_angle_deg",
 ]
 
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 
 FINAL_WINDOW_S = 0.1
 """The final part of a phase where the tracking tolerances are checked [s]."""

@@ -26,16 +26,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from redundancy.apps.report.metrics import CycleErrors, PhaseResult, RunData, Tolerances
+from redundancy.arrays import FloatArray
 from redundancy.core import LimitValue
 from redundancy.model import RobotDescription
 from redundancy.model.ports import PortLayout
 
 __all__ = ["MAX_POINTS", "LimitChange", "write_plots"]
 
-FloatArray = npt.NDArray[np.float64]
 MAX_POINTS = 20_000
 
 

@@ -23,9 +23,9 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-import numpy.typing as npt
 
 from redundancy.apps.report.metrics import PhaseInfo, RunData
+from redundancy.arrays import FloatArray
 
 if TYPE_CHECKING:
     from redundancy.components.core_component import StateLayout
@@ -33,7 +33,6 @@ if TYPE_CHECKING:
 
 __all__ = ["Timeline"]
 
-FloatArray = npt.NDArray[np.float64]
 _INITIAL_ROWS = 4096
 
 

@@ -29,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from redundancy.arrays import FloatArray
 from redundancy.model import RobotDescription
 from redundancy.model.meshes import MeshError, mesh_path
 from redundancy.model.rotations import rpy_matrix
@@ -43,7 +44,6 @@ __all__ = [
     "wxyz_to_matrix",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 DEFAULT_RGBA = (0.7, 0.7, 0.7, 1.0)

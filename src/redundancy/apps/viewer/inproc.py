@@ -41,8 +41,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.components.names import ComponentType
 from redundancy.components.ports import port_catalog
 from redundancy.core import RedundancySolutionCore
@@ -78,7 +78,6 @@ from .session import (
 
 __all__ = ["CoreOnlySession", "OperatorComponent", "SampleSystemSession"]
 
-FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 CORE = ComponentType.CORE

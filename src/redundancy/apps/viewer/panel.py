@@ -35,10 +35,10 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 import viser
 import viser.uplot
 
+from redundancy.arrays import FloatArray
 from redundancy.components.names import ComponentType
 from redundancy.components.ports import port_catalog
 from redundancy.core.types import LimitValue, Mode, ReturnID, RightLeft
@@ -52,7 +52,6 @@ from .session import CoreState, Snapshot, ViewerSession
 
 __all__ = ["MODE_OPTIONS", "OperatorPanel", "axis_label"]
 
-FloatArray = npt.NDArray[np.float64]
 REACH_EVERY_S = 0.25
 """Shortest time between two reach checks of a dragged target [s] (and one when it is let go)."""
 

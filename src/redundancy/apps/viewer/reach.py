@@ -12,8 +12,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.core.types import RightLeft
 from redundancy.ik import solve_ik
 from redundancy.kinematics.frames import OriginalFrame
@@ -22,7 +22,6 @@ from redundancy.model.ports import PortLayout, poses_to_port
 
 __all__ = ["MAX_RESTARTS", "Reach", "check_reach"]
 
-FloatArray = npt.NDArray[np.float64]
 
 MAX_RESTARTS = 4
 """Random restarts of a check."""

@@ -61,8 +61,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.components.names import ComponentType
 from redundancy.components.ports import port_catalog
 from redundancy.core import service_forms
@@ -92,7 +92,6 @@ __all__ = [
     "find_topics",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 VIEWER = "Viewer"

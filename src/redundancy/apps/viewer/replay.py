@@ -42,9 +42,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from redundancy.apps.report.mcap_log import decode_string, decode_values
+from redundancy.arrays import FloatArray
 from redundancy.components.names import ComponentType
 from redundancy.components.ports import port_catalog
 from redundancy.core.types import ReturnID
@@ -55,7 +55,6 @@ from .session import HISTORY_S, Snapshot, ViewerSession, hand_errors
 
 __all__ = ["ROLES", "Recording", "ReplayError", "ReplaySession", "read_recording"]
 
-FloatArray = npt.NDArray[np.float64]
 
 ROLES: dict[str, tuple[str | None, str]] = {
     # role: (in-port it fed, fallback topic)

@@ -44,7 +44,6 @@ from .session import Snapshot
 
 __all__ = ["ARM_COLORS", "RobotScene", "capsule_mesh"]
 
-FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 ARM_COLORS: dict[str, tuple[int, int, int]] = {"right": (220, 60, 60), "left": (40, 150, 60)}

@@ -33,9 +33,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
+from redundancy.arrays import FloatArray
 from redundancy.components.quintic import quintic_blend
 from redundancy.core.types import LimitValue, ReturnID
 from redundancy.model import RobotDescription
@@ -55,7 +55,6 @@ __all__ = [
     "hand_errors",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 OPERATIONS = (

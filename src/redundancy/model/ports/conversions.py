@@ -16,7 +16,9 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .layout import FloatArray, PortLayout
+from redundancy.arrays import FloatArray
+
+from .layout import PortLayout
 from .stamped import Stamped, is_stamped
 
 __all__ = [

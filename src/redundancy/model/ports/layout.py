@@ -14,14 +14,13 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
-import numpy.typing as npt
+
+from redundancy.arrays import FloatArray, IndexArray
 
 from ..units import Unit
 
 __all__ = ["Direction", "PortLayout", "PoseBlock"]
 
-FloatArray = npt.NDArray[np.float64]
-IndexArray = npt.NDArray[np.intp]
 
 _LENGTH_UNITS = (Unit.MM, Unit.M)
 

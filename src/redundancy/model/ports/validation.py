@@ -22,8 +22,10 @@ from enum import StrEnum
 
 import numpy as np
 
+from redundancy.arrays import FloatArray
+
 from .fast_check import looks_valid
-from .layout import FloatArray, PortLayout
+from .layout import PortLayout
 from .plausible import REACH
 from .stamped import is_stamped
 
