@@ -75,3 +75,13 @@ def add_system_option(parser: argparse.ArgumentParser, default: Path) -> None:
         metavar="FILE",
         help="system file (default: the bundled sample_system.yaml)",
     )
+
+
+def add_period_option(parser: argparse.ArgumentParser, default: float | None, help: str) -> None:
+    """``--period S``: a positive period in seconds; ``help`` says what it sets and its default."""
+    parser.add_argument("--period", type=positive_float, default=default, metavar="S", help=help)
+
+
+def add_namespace_option(parser: argparse.ArgumentParser, help: str) -> None:
+    """``--namespace NS``: a DDS topic namespace (default ``None``); ``help`` says its use."""
+    parser.add_argument("--namespace", default=None, metavar="NS", help=help)

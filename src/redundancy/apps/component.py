@@ -38,6 +38,8 @@ from types import FrameType
 from typing import TYPE_CHECKING, Any
 
 from redundancy.apps.arguments import (
+    add_namespace_option,
+    add_period_option,
     add_robot_option,
     add_system_option,
     dds_domain,
@@ -111,12 +113,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="dds: ROS 2 std_msgs/Float64MultiArray (no time stamp); dds_timed: with the "
         "writer's stamp (default: the file's transport if it is one of them, else dds)",
     )
-    parser.add_argument(
-        "--namespace",
-        default=None,
-        metavar="NS",
-        help="topic namespace (default: $REDUNDANCY_DDS_NAMESPACE, else none)",
-    )
+    add_namespace_option(parser, "topic namespace (default: $REDUNDANCY_DDS_NAMESPACE, else none)")
     parser.add_argument(
         "--domain",
         type=dds_domain,
@@ -131,13 +128,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="stop after S seconds (default: run until SIGINT/SIGTERM)",
     )
-    parser.add_argument(
-        "--period",
-        type=positive_float,
-        default=None,
-        metavar="S",
-        help="execution period [s] (default: the system file's)",
-    )
+    add_period_option(parser, None, "execution period [s] (default: the system file's)")
     parser.add_argument(
         "--param",
         action="append",

@@ -28,7 +28,7 @@ import time
 from fractions import Fraction
 from typing import TYPE_CHECKING, Protocol, TextIO
 
-from redundancy.apps.arguments import add_robot_option, positive_float
+from redundancy.apps.arguments import add_period_option, add_robot_option, positive_float
 
 if TYPE_CHECKING:
     from redundancy.arrays import FloatArray
@@ -66,13 +66,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="simulated time of the closed loop [s] (default: 2.0)",
     )
-    parser.add_argument(
-        "--period",
-        type=positive_float,
-        default=0.01,
-        metavar="S",
-        help="control period [s] (default: 0.01)",
-    )
+    add_period_option(parser, 0.01, "control period [s] (default: 0.01)")
     parser.add_argument(
         "--every",
         type=positive_float,

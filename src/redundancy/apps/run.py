@@ -36,7 +36,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from redundancy.apps.arguments import add_robot_option, add_system_option, positive_float
+from redundancy.apps.arguments import (
+    add_namespace_option,
+    add_period_option,
+    add_robot_option,
+    add_system_option,
+)
 from redundancy.apps.component import jitter_model  # stdlib-only at import, as this module
 from redundancy.apps.session.options import DEFAULT_RT_PRIORITY, SYSTEM_FILE, RunOptions
 
@@ -83,12 +88,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "scenario names are the scenario generated for it",
     )
     parser.add_argument("--no-video", action="store_true", help="do not render video.mp4")
-    parser.add_argument(
-        "--period",
-        type=positive_float,
-        default=None,
-        metavar="S",
-        help="control period [s] of every component and the execution context "
+    add_period_option(
+        parser,
+        None,
+        "control period [s] of every component and the execution context "
         "(default: the system file's, 0.01)",
     )
     parser.add_argument(
@@ -112,11 +115,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="every component in its own process over DDS (loopback), in real time; "
         "writes the same outputs (summary.json transport: dds)",
     )
-    parser.add_argument(
-        "--namespace",
-        default=None,
-        metavar="NS",
-        help="with --distributed: the DDS namespace (default: a new one per run, printed); "
+    add_namespace_option(
+        parser,
+        "with --distributed: the DDS namespace (default: a new one per run, printed); "
         "'redundancy view --distributed --namespace NS' attaches to it",
     )
     parser.add_argument(

@@ -25,7 +25,13 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from redundancy.apps.arguments import add_robot_option, positive_float, tcp_port
+from redundancy.apps.arguments import (
+    add_namespace_option,
+    add_period_option,
+    add_robot_option,
+    positive_float,
+    tcp_port,
+)
 
 if TYPE_CHECKING:
     from redundancy.apps.viewer import ViewerSession
@@ -92,15 +98,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="attach to a sample system running in other processes over DDS "
         "(`redundancy run --distributed`); starts nothing",
     )  # fmt: skip
-    parser.add_argument(
-        "--namespace", default=None, metavar="NS",
-        help="with --distributed: the system's DDS namespace (default: "
-        "$REDUNDANCY_DDS_NAMESPACE, else none)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--period", type=positive_float, default=None, metavar="S",
-        help="control period [s] (default: the system file's, 0.01)",
-    )  # fmt: skip
+    add_namespace_option(
+        parser,
+        "with --distributed: the system's DDS namespace (default: $REDUNDANCY_DDS_NAMESPACE, "
+        "else none)",
+    )
+    add_period_option(parser, None, "control period [s] (default: the system file's, 0.01)")
     parser.add_argument(
         "--paused", action="store_true", help="start paused (press Play on the page)"
     )

@@ -147,14 +147,18 @@ class JointMap:
         return out
 
 
-class Odometry:
-    """The vehicle pose integrated from successive wheel angles (midpoint rule)."""
+class _WheelsAtPose:
+    """A vehicle pose (x, y [m], θ [rad]) and the wheel angles [rad] that go with it."""
 
     def __init__(self, drive: OmniDrive, pose: npt.ArrayLike, wheel_angles: npt.ArrayLike) -> None:
-        """Start at ``pose`` (x, y [m], θ [rad]) with the wheels at ``wheel_angles`` [rad]."""
         self.drive = drive
         self.pose: FloatArray = np.array(pose, dtype=np.float64)
         self.wheel_angles: FloatArray = np.array(wheel_angles, dtype=np.float64)
+
+
+class Odometry(_WheelsAtPose):
+    """The vehicle pose integrated from successive wheel angles (midpoint rule), starting at
+    the pose and wheel angles it is made with."""
 
     def update(self, wheel_angles: npt.ArrayLike) -> FloatArray:
         """Integrate the increments since the last wheel angles; the new pose (a copy)."""
@@ -164,14 +168,9 @@ class Odometry:
         return self.pose.copy()
 
 
-class WheelTargets:
-    """Wheel-angle targets of a sequence of target poses, chained from an anchor."""
-
-    def __init__(self, drive: OmniDrive, pose: npt.ArrayLike, wheel_angles: npt.ArrayLike) -> None:
-        """Anchor: the wheels at ``wheel_angles`` [rad] put the vehicle at ``pose``."""
-        self.drive = drive
-        self.pose: FloatArray = np.array(pose, dtype=np.float64)
-        self.wheel_angles: FloatArray = np.array(wheel_angles, dtype=np.float64)
+class WheelTargets(_WheelsAtPose):
+    """Wheel-angle targets of a sequence of target poses, chained from an anchor (made with:
+    the wheels at ``wheel_angles`` [rad] put the vehicle at ``pose``)."""
 
     def update(self, target_pose: npt.ArrayLike) -> FloatArray:
         """Wheel angles [rad] that take the vehicle from the previous target pose to

@@ -30,6 +30,7 @@ __all__ = [
     "AxisTarget",
     "HandTarget",
     "OffsetSpec",
+    "PhaseHeader",
     "PhaseSpec",
     "Reference",
     "Scenario",
@@ -118,7 +119,20 @@ class OffsetSpec:
 
 
 @dataclass(frozen=True)
-class PhaseSpec:
+class PhaseHeader:
+    """What names a phase and its motion: its position and name in the file, the spec's
+    motion function (1–5), ``type`` (which hand), ``mode`` and whether the other hand is held."""
+
+    index: int
+    name: str
+    function: int
+    type: RightLeft
+    mode: Mode
+    hold_other_arm: bool
+
+
+@dataclass(frozen=True)
+class PhaseSpec(PhaseHeader):
     """One checked phase.
 
     ``start_s`` is its start on the trajectory module's clock [s] (the sum of the durations
@@ -129,12 +143,6 @@ class PhaseSpec:
     robot model's limits). ``hands``, ``vehicle``, ``elbows`` (by arm name)
     and ``waist`` are the targets the file gives."""
 
-    index: int
-    name: str
-    function: int
-    type: RightLeft
-    mode: Mode
-    hold_other_arm: bool
     duration_s: float
     start_s: float
     redundancy: RedundantAxesMask | Mapping[str, bool] | None

@@ -41,7 +41,7 @@ from ..model import RobotDescription
 from ..model.ports import PortLayout, pose_to_final_target, transform_to_hg_matrix
 from .names import ComponentType
 from .ports import port_catalog
-from .scenario_model import ARM_OF_TYPE, PhaseSpec, Reference, Scenario
+from .scenario_model import ARM_OF_TYPE, PhaseHeader, PhaseSpec, Reference, Scenario
 
 __all__ = ["IDL_OPERATIONS", "TARGET_PORTS", "Plan", "PlannedPhase", "ServiceCall", "compile_plan"]
 
@@ -93,7 +93,7 @@ class ServiceCall:
 
 
 @dataclass(frozen=True)
-class PlannedPhase:
+class PlannedPhase(PhaseHeader):
     """What the Planner does at the start of one phase.
 
     ``start_s``/``end_s`` are on the trajectory module's clock [s]. ``calls`` are made in order
@@ -103,12 +103,6 @@ class PlannedPhase:
     later when ``writes_delayed`` (the phase changed a control point or the frame O, and the
     trajectory module must first see the current poses in the new terms)."""
 
-    index: int
-    name: str
-    function: int
-    type: RightLeft
-    mode: Mode
-    hold_other_arm: bool
     start_s: float
     duration_s: float
     calls: tuple[ServiceCall, ...]

@@ -202,14 +202,12 @@ class TrajectoryCalculation(Component):
         """Keep the newest valid current values; when both have arrived once, they become the
         held references of a new generator. Later, a channel at rest restarts from them when it
         gets a new target."""
-        if self.xyzR_cur_in.is_new():
-            poses = self._valid(self.xyzR_cur_in, self._layout_poses_cur, "current value")
-            if poses is not None:
-                self._current_poses = poses_from_port(self._layout_poses_cur, poses)
-        if self.redun_cur_in.is_new():
-            axes = self._valid(self.redun_cur_in, self._layout_axes_cur, "current value")
-            if axes is not None:
-                self._current_axes = to_si(self._layout_axes_cur, axes)
+        poses = self._valid(self.xyzR_cur_in, self._layout_poses_cur, "current value")
+        if poses is not None:
+            self._current_poses = poses_from_port(self._layout_poses_cur, poses)
+        axes = self._valid(self.redun_cur_in, self._layout_axes_cur, "current value")
+        if axes is not None:
+            self._current_axes = to_si(self._layout_axes_cur, axes)
         if (
             self.generator is None
             and self._current_poses is not None
@@ -222,8 +220,10 @@ class TrajectoryCalculation(Component):
     def _valid(
         self, port: InPort[TimedDoubleSeq], layout: PortLayout, what: str
     ) -> TimedDoubleSeq | None:
-        """The new sample of ``port`` if it is a valid value of ``layout``, else ``None`` (and a
-        warning)."""
+        """The new sample of ``port`` if one has come and it is a valid value of ``layout``, else
+        ``None`` (and a warning when it is not valid)."""
+        if not port.is_new():
+            return None
         sample = port.read()
         if sample is None:
             return None
@@ -255,8 +255,6 @@ class TrajectoryCalculation(Component):
         return time
 
     def _hand_target(self, generator: TrajectoryGenerator, hand: _HandTarget, now: float) -> None:
-        if not hand.port.is_new():
-            return
         value = self._valid(hand.port, hand.layout, "final target")
         if value is None:
             return
@@ -268,8 +266,6 @@ class TrajectoryCalculation(Component):
             generator.retarget_pose(now, hand.pose, transform, duration)
 
     def _axis_target(self, generator: TrajectoryGenerator, axes: _AxisTarget, now: float) -> None:
-        if not axes.port.is_new():
-            return
         value = self._valid(axes.port, axes.layout, "final target")
         if value is None:
             return

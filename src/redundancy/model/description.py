@@ -68,8 +68,19 @@ class SlotKind(StrEnum):
         return self in (SlotKind.VEHICLE_X, SlotKind.VEHICLE_Y, SlotKind.VEHICLE_THETA)
 
 
+class _PortUnit:
+    """A value with a port unit (``unit``: "mm" or "deg")."""
+
+    unit: str
+
+    @property
+    def to_si(self) -> float:
+        """Factor from the port unit to SI (mm → m, degree → rad)."""
+        return UNIT_TO_SI[self.unit]
+
+
 @dataclass(frozen=True)
-class VirtualSlot:
+class VirtualSlot(_PortUnit):
     """One slot of the virtual model (``q_cur_in``/``q_ref_out``)."""
 
     index: int
@@ -78,11 +89,6 @@ class VirtualSlot:
     kind: SlotKind
     drives: tuple[tuple[str, float], ...] = ()  # (model joint, coefficient): joint = coef * slot
     arm: str | None = None
-
-    @property
-    def to_si(self) -> float:
-        """Factor from the port unit to SI (mm → m, degree → rad)."""
-        return UNIT_TO_SI[self.unit]
 
 
 @dataclass(frozen=True)
@@ -138,7 +144,7 @@ class VehicleDescription:
 
 
 @dataclass(frozen=True)
-class RedundantAxis:
+class RedundantAxis(_PortUnit):
     """One redundant axis of ``redun_ref_in`` / ``redun_cur_out``: a virtual slot (``slot`` is its
     index) or an arm's elbow angle (``arm`` is the arm's name). ``unit`` is the port unit."""
 
@@ -147,10 +153,6 @@ class RedundantAxis:
     unit: str
     slot: int | None = None
     arm: str | None = None
-
-    @property
-    def to_si(self) -> float:
-        return UNIT_TO_SI[self.unit]
 
 
 @dataclass(frozen=True)

@@ -37,3 +37,18 @@ def split_port_path(path: str) -> tuple[str, str]:
     if len(parts) != 2 or not all(is_valid_name(p) for p in parts):
         raise ValueError(f"expected 'Component.port', got {path!r}")
     return parts[0], parts[1]
+
+
+class OwnedPort:
+    """What every port (data or service) shares: a checked name and the owning component's."""
+
+    direction: str = ""
+
+    def __init__(self, kind: str, name: str, owner: str) -> None:
+        self.name = check_name(kind, name)
+        self.owner = owner
+
+    @property
+    def full_name(self) -> str:
+        """``'Component.port'`` (just ``'port'`` while the port has no owner)."""
+        return f"{self.owner}.{self.name}" if self.owner else self.name

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import Any, Generic, Literal, Protocol, TypeVar
 
 from redundancy.rtc.guard import InputGuard, Refusals
-from redundancy.rtc.naming import check_name
+from redundancy.rtc.naming import OwnedPort
 from redundancy.rtc.sample import Sample
 
 T = TypeVar("T")
@@ -84,20 +84,12 @@ class Connector(Protocol[T]):
 """The default policy: keep the newest sample."""
 
 
-class _Port:
+class _Port(OwnedPort):
     """What all data ports share: a name, a value type and the owning component's name."""
 
-    direction: str = ""
-
     def __init__(self, name: str, value_type: type[Any], owner: str = "") -> None:
-        self.name = check_name("port", name)
+        super().__init__("port", name, owner)
         self.value_type = value_type
-        self.owner = owner
-
-    @property
-    def full_name(self) -> str:
-        """``'Component.port'`` (just ``'port'`` while the port has no owner)."""
-        return f"{self.owner}.{self.name}" if self.owner else self.name
 
     def __repr__(self) -> str:
         type_name = getattr(self.value_type, "__name__", repr(self.value_type))

@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, Generic, Protocol, TypeVar, cast
 
 from redundancy.rtc.errors import ServiceUnavailable
-from redundancy.rtc.naming import check_name
+from redundancy.rtc.naming import OwnedPort
 
 InterfaceT = TypeVar("InterfaceT")
 
@@ -31,18 +31,12 @@ class ServiceChannel(Protocol):
         ...
 
 
-class _ServicePort:
-    direction: str = ""
+class _ServicePort(OwnedPort):
+    """What both service ports share: a name, the interface and the owning component's name."""
 
     def __init__(self, name: str, interface: str, owner: str = "") -> None:
-        self.name = check_name("service port", name)
+        super().__init__("service port", name, owner)
         self.interface = interface
-        self.owner = owner
-
-    @property
-    def full_name(self) -> str:
-        """``'Component.port'`` (just ``'port'`` while the port has no owner)."""
-        return f"{self.owner}.{self.name}" if self.owner else self.name
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.full_name!r}, {self.interface!r})"

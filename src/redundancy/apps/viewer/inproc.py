@@ -499,39 +499,41 @@ class SampleSystemSession(_SteppedSession):
     def _call_core(self, operation: str, *args: object) -> Any:
         return self._built.operator.to_redundancy.call(operation, *args)
 
-    def _current_targets(self) -> FloatArray | None:
-        core = self._built.core
-        sample = core.xyzR_in.latest
+    def _current(self, target_in: InPort[Any], current_out: OutPort[Any]) -> FloatArray | None:
+        """The core's latest input on ``target_in``, else its last output on ``current_out``."""
+        sample = target_in.latest
         if sample is not None:
             return _array(sample.value)
-        return None if core.xyzR_out.last is None else _array(core.xyzR_out.last.value)
+        return None if current_out.last is None else _array(current_out.last.value)
+
+    def _current_targets(self) -> FloatArray | None:
+        core = self._built.core
+        return self._current(core.xyzR_in, core.xyzR_out)
 
     def _current_axes(self) -> FloatArray | None:
         core = self._built.core
-        sample = core.redun_ref_in.latest
-        if sample is not None:
-            return _array(sample.value)
-        return None if core.redun_cur_out.last is None else _array(core.redun_cur_out.last.value)
+        return self._current(core.redun_ref_in, core.redun_cur_out)
+
+    def _switch(self, hands: bool, enabled: bool) -> None:
+        """Start the hands' (else the redundant axes') override from the current targets, or
+        hand back to the planner (under the lock: a restart rebuilds the system)."""
+        with self._lock:
+            overrides = self._built.operator.overrides
+            override = overrides.hands if hands else overrides.axes
+            if enabled:
+                override.start(self._current_targets() if hands else self._current_axes())
+            else:
+                override.stop(float(self._built.context.now))
 
     def set_teleoperation(self, enabled: bool) -> None:
-        with self._lock:
-            hands = self._built.operator.overrides.hands
-            if enabled:
-                hands.start(self._current_targets())
-            else:
-                hands.stop(float(self._built.context.now))
+        self._switch(hands=True, enabled=enabled)
 
     def set_hand_target(self, arm: int, pose_in_O: FloatArray) -> None:
         with self._lock:
             self._built.operator.overrides.set_hand(arm, pose_in_O, self._current_targets())
 
     def set_redundant_override(self, enabled: bool) -> None:
-        with self._lock:
-            axes = self._built.operator.overrides.axes
-            if enabled:
-                axes.start(self._current_axes())
-            else:
-                axes.stop(float(self._built.context.now))
+        self._switch(hands=False, enabled=enabled)
 
     def set_redundant_targets(self, values: FloatArray) -> None:
         with self._lock:
