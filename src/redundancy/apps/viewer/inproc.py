@@ -514,26 +514,19 @@ class SampleSystemSession(_SteppedSession):
         core = self._built.core
         return self._current(core.redun_ref_in, core.redun_cur_out)
 
-    def _switch(self, hands: bool, enabled: bool) -> None:
-        """Start the hands' (else the redundant axes') override from the current targets, or
-        hand back to the planner (under the lock: a restart rebuilds the system)."""
-        with self._lock:
-            overrides = self._built.operator.overrides
-            override = overrides.hands if hands else overrides.axes
-            if enabled:
-                override.start(self._current_targets() if hands else self._current_axes())
-            else:
-                override.stop(float(self._built.context.now))
-
     def set_teleoperation(self, enabled: bool) -> None:
-        self._switch(hands=True, enabled=enabled)
+        with self._lock:  # under the lock: a restart rebuilds the system
+            now = float(self._built.context.now)
+            self._built.operator.overrides.hands.switch(enabled, self._current_targets(), now)
 
     def set_hand_target(self, arm: int, pose_in_O: FloatArray) -> None:
         with self._lock:
             self._built.operator.overrides.set_hand(arm, pose_in_O, self._current_targets())
 
     def set_redundant_override(self, enabled: bool) -> None:
-        self._switch(hands=False, enabled=enabled)
+        with self._lock:
+            now = float(self._built.context.now)
+            self._built.operator.overrides.axes.switch(enabled, self._current_axes(), now)
 
     def set_redundant_targets(self, values: FloatArray) -> None:
         with self._lock:
@@ -652,10 +645,7 @@ class CoreOnlySession(_SteppedSession):
 
     def set_teleoperation(self, enabled: bool) -> None:
         with self._lock:
-            if enabled:
-                self._overrides.hands.start(self._x_in)
-            else:
-                self._overrides.hands.stop(self._t)
+            self._overrides.hands.switch(enabled, self._x_in, self._t)
 
     def set_hand_target(self, arm: int, pose_in_O: FloatArray) -> None:
         with self._lock:
@@ -663,10 +653,7 @@ class CoreOnlySession(_SteppedSession):
 
     def set_redundant_override(self, enabled: bool) -> None:
         with self._lock:
-            if enabled:
-                self._overrides.axes.start(self._r_in)
-            else:
-                self._overrides.axes.stop(self._t)
+            self._overrides.axes.switch(enabled, self._r_in, self._t)
 
     def set_redundant_targets(self, values: FloatArray) -> None:
         with self._lock:

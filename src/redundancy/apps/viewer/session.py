@@ -212,6 +212,13 @@ class TargetOverride:
             self._from = None if self.last is None else self.last.copy()
             self._since = now
 
+    def switch(self, enabled: bool, initial: FloatArray | None, now: float) -> None:
+        """:meth:`start` from ``initial`` when ``enabled``, else :meth:`stop` at ``now`` [s]."""
+        if enabled:
+            self.start(initial)
+        else:
+            self.stop(now)
+
     def set(self, value: FloatArray) -> None:
         """The operator's value (used while :attr:`active`)."""
         self.value = np.array(value, dtype=np.float64)
