@@ -23,7 +23,8 @@ class Stamped(Protocol):
 
 def is_stamped(value: object) -> TypeGuard[Stamped]:
     """``isinstance(value, Stamped)``, at the cost of two ``hasattr``: a runtime-checkable
-    protocol's ``isinstance`` walks the protocol's attributes on every call (≈ 10 µs), and the
-    port functions ask it for every value of every cycle. Same answer: a protocol of two
-    properties is matched by the presence of both attributes."""
+    protocol's ``isinstance`` walks the protocol's attributes on every call (its cost:
+    docs/benchmarks.md, issue 13), and the port functions ask it for every value of every
+    cycle. Same answer: a protocol of two properties is matched by the presence of both
+    attributes."""
     return hasattr(value, "tm") and hasattr(value, "data")
