@@ -14,7 +14,7 @@ from redundancy.solver.limit_avoidance import preferred_step, preferred_step_ref
 # random reachable targets (collision-free, seed 0), 30 s each. Measured at commit time: see
 # MEASURED; the floor allows one more miss than measured (docs/benchmarks.md: ≥ 99 % of 1000).
 N_TARGETS = 30
-MEASURED = {"smartpal5": 29, "tiago_dual": 30, "pr2": 30, "tiago_pro": 30}
+MEASURED = {"smartpal5": 30, "tiago_dual": 30, "pr2": 30, "tiago_pro": 30}  # issue-11e
 FLOOR = {name: (reached - 1) / N_TARGETS for name, reached in MEASURED.items()}
 
 NO_COLLISION = rd.CoreConfig(collision_avoidance=False)
