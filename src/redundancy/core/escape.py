@@ -14,6 +14,9 @@ Three parts:
 * :class:`EscapeMonitor`: the state machine around both implementations (the same Python calls,
   so that both produce the same commands): stall → q* (deterministic: a fixed restart budget,
   no timeout) → escaping → hand-over (or cancelled: a new target, a service call, no progress).
+  With self-collision avoidance on, a straight line to q* that runs into the body is replaced
+  by a collision-free path of a few legs (:mod:`.escape_path`, a fixed check budget), followed
+  waypoint by waypoint; the detour through home is the fallback.
 """
 
 from __future__ import annotations
