@@ -301,27 +301,10 @@ def _drive_inside(
         # mode 0 with HOLD of the left hand, the right arm alone driven through the trunk: the
         # right hand (level 2) gives way, the held left hand (no conflict) stays exactly
         ("smartpal5", 0, True, ARM_ONLY, right_hand_through_trunk, slice(12, 24)),
-        # TIAGo++ and PR2: the recovery stalls at 17.1 and 16.0 mm (rows of the arm's
-        # neighbouring links, pinned at their damper rates below the binding one, still fight
-        # in the damped solve — docs/algorithms.md §14, caveats)
-        pytest.param(
-            "tiago_dual",
-            0,
-            True,
-            ARM_ONLY,
-            right_hand_through_trunk,
-            slice(12, 24),
-            marks=pytest.mark.xfail(strict=True, reason="recovery stalls at 17.1 mm"),
-        ),
-        pytest.param(
-            "pr2",
-            0,
-            True,
-            ARM_ONLY,
-            right_hand_through_trunk,
-            slice(12, 24),
-            marks=pytest.mark.xfail(strict=True, reason="recovery stalls at 16.0 mm"),
-        ),
+        # TIAGo++ and PR2: the same, the arm's neighbouring links near the body too (rows
+        # nearly parallel to the binding one, kept as inequalities by the lower levels)
+        ("tiago_dual", 0, True, ARM_ONLY, right_hand_through_trunk, slice(12, 24)),
+        ("pr2", 0, True, ARM_ONLY, right_hand_through_trunk, slice(12, 24)),
     ],
 )
 def test_an_arm_inside_the_margin_is_pushed_out(

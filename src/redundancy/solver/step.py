@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .damping import Damping, damped_inverse
+from .damping import DampedInverse, Damping, damped_inverse
 
 __all__ = ["StepProblem", "StepResult", "SwivelLimit", "solve_step"]
 
@@ -98,7 +98,8 @@ class StepResult:
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # σ_max(J₂N₁) below this × ‖J₂‖ counts as an empty null space
 DUAL_TOL = 1e-15  # level 0's multipliers: a gradient or λ at most this counts as 0
-TWIN_COSINE = 0.999  # collision rows this parallel (weighted) are near-duplicates
+CORRECTION_RHO = 1e-6  # the lower levels' correction: ρ = λ² + this (SI, weighted)
+CORRECTION_REG = 1e-9  # ... its dual's regularisation, relative to its largest diagonal entry
 
 
 def _solve(
@@ -134,11 +135,15 @@ def level0_multipliers(J0: np.ndarray, e0: np.ndarray, mu: float) -> np.ndarray:
     (y = J₀ᵀλ), with the damping μ = λ² of §6 as its regularisation: λ minimises
     ½λᵀ(J₀J₀ᵀ + μI)λ − e₀ᵀλ over λ ≥ 0. When every row binds, λ = (J₀J₀ᵀ + μI)⁻¹e₀ and
     y = J₀^# e₀ (the damped least-squares solution of the rows as equalities). A row with λ = 0
-    is satisfied by the push of the others (a near-duplicate row at a lower rate). Exact
-    active set (Lawson–Hanson): start from λ = 0, free the row of largest gradient, solve on the
-    free rows, step back to the boundary when a free λ turns ≤ 0."""
-    m = J0.shape[0]
-    H = J0 @ J0.T + mu * np.eye(m)
+    is satisfied by the push of the others (a near-duplicate row at a lower rate)."""
+    return dual_multipliers(J0 @ J0.T + mu * np.eye(J0.shape[0]), e0)
+
+
+def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
+    """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (H symmetric positive definite, m × m, m small). Exact
+    active set (Lawson–Hanson): start from λ = 0, free the row of largest gradient, solve on
+    the free rows, step back to the boundary when a free λ turns ≤ 0."""
+    m = H.shape[0]
     lam = np.linalg.solve(H, e0)
     if np.all(lam > 0.0):
         return lam
@@ -172,67 +177,61 @@ def level0_multipliers(J0: np.ndarray, e0: np.ndarray, mu: float) -> np.ndarray:
     return lam
 
 
-def twins_dropped(
-    J0: np.ndarray, e0: np.ndarray, second: np.ndarray, binding: np.ndarray
-) -> np.ndarray:
-    """The rows of ``second`` (level 0b) without near-duplicates: taken in the order of their
-    rate per unit gradient e/‖J‖ (the most demanding first), a row whose gradient is parallel
-    to within ``TWIN_COSINE`` to a binding row or to one taken already is left out (two pairs
-    between the same links, neighbouring links at the same spot: as equalities at different
-    rates they would fight in the damped solve; the one left out is satisfied, to first order,
-    through its twin)."""
-    norm = np.sqrt(np.einsum("ij,ij->i", J0, J0))
-    demand = e0 / np.maximum(norm, 1e-300)
-    kept = binding.copy()
-    out = np.zeros(second.shape[0], dtype=bool)
-    left = [i for i in range(second.shape[0]) if second[i]]
-    while left:
-        r = left[0]
-        for c in left:
-            if demand[c] > demand[r]:
-                r = c
-        left.remove(r)
-        twin = False
-        for j in range(second.shape[0]):
-            if kept[j] and abs(float(J0[r] @ J0[j])) > TWIN_COSINE * float(norm[r] * norm[j]):
-                twin = True
-        if not twin:
-            out[r] = True
-            kept[r] = True
-    return out
-
-
 def _level(
-    y: np.ndarray, N: np.ndarray, J: np.ndarray, e: np.ndarray, damping: Damping
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """One more priority level in the null space N: y + N (J N)^# (e − J y), its null space
-    N (I − (J N)^# J N) and the condition of J N."""
+    y: np.ndarray,
+    N: np.ndarray,
+    J: np.ndarray,
+    e: np.ndarray,
+    damping: Damping,
+    C: np.ndarray,
+    f: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, DampedInverse]:
+    """One more priority level in the null space N, its step kept inside level 0's
+    inequalities C y ≥ f (the level-0 rows that are not equalities, f ≤ C y on entry):
+    the damped least-squares step z = (J N)^# (e − J y), and if it violates a row, the
+    smallest correction δ in the metric of the level's own damped objective,
+    min ½ δᵀ(AᵀA + ρI)δ s.t. C N (z + δ) ≥ f − C y, A = J N, ρ = λ² + ``CORRECTION_RHO``:
+    δ = P (C N)ᵀ ν with P = ρ (AᵀA + ρI)⁻¹ = I − Aᵀ(AAᵀ + ρI)⁻¹A (the level's own null space,
+    softened by ρ) and ν ≥ 0 the multipliers of :func:`dual_multipliers` on
+    H = C N P (C N)ᵀ (+ a relative ``CORRECTION_REG``). The correction moves in what the
+    level leaves free first; the level gives way (its error grows) only where it must.
+    Returns y + N (z + δ), the null space N (I − (J N)^# J N) and the damped inverse of J N."""
     A = J @ N
     inv = damped_inverse(A, damping)
-    y = y + N @ (inv.pinv @ (e - J @ y))
+    z = inv.pinv @ (e - J @ y)
+    if C.shape[0]:
+        CN = C @ N
+        g = f - C @ y - CN @ z
+        if float(np.max(g)) > LIMIT_TOL:
+            rho = inv.lambda_sq + CORRECTION_RHO
+            k = A.shape[1]
+            P = np.eye(k) - A.T @ np.linalg.solve(A @ A.T + rho * np.eye(A.shape[0]), A)
+            D = P @ CN.T
+            H = CN @ D
+            H = H + CORRECTION_REG * max(float(np.max(np.diag(H))), 1e-300) * np.eye(H.shape[0])
+            z = z + D @ dual_multipliers(H, g)
+    y = y + N @ z
     N = N @ (np.eye(N.shape[0]) - inv.pinv @ A)
-    return y, N, inv.condition
+    return y, N, inv
 
 
 def _solve_three(
     J0: np.ndarray,
     e0: np.ndarray,
-    pinned: np.ndarray,
     J1: np.ndarray,
     e1: np.ndarray,
     J2: np.ndarray,
     e2: np.ndarray,
     damping: Damping,
-) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, float, np.ndarray]:
     """Level 0 (the collision rows of the set, non-empty) above levels 1 and 2.
 
-    Level 0 splits by :func:`level0_multipliers`: the rows with λ > 0 (they bind at level 0
-    alone: a pair pushed out from inside the margin) are equalities, y₀ = J₀ᵀλ,
-    N₀ = I − J̃ₐ^# J̃ₐ; the ``pinned`` rows among the others (chosen by :func:`solve_step` when
-    a lower level's step violated them) follow as equalities at their rates in N₀ (level 0b);
-    the rest of the set is satisfied by y₀ and stays an inequality, checked after the solve.
-    Then level 1 in the null space of level 0, level 2 in that of levels 0 and 1.
-    Returns y, the condition, the null space of level 0 and the rows held as equalities."""
+    Level 0 alone (:func:`level0_multipliers`): y₀ = J₀ᵀλ, the smallest step with J₀ y ≥ e₀;
+    the rows with λ > 0 (they bind at level 0 alone: a pair pushed out from inside the margin)
+    are equalities, N₀ = I − J̃ₐ^# J̃ₐ. The others stay inequalities for the lower levels:
+    level 1 in N₀, level 2 in the null space of levels 0 and 1, each step corrected by
+    :func:`_level` so that it keeps J_b y ≥ min(e_b, J_b y) of the level above.
+    Returns y, the condition and the null space of level 0."""
     k = J0.shape[1]
     full = damped_inverse(J0, damping)
     lam = level0_multipliers(J0, e0, full.lambda_sq)
@@ -247,21 +246,20 @@ def _solve_three(
         inv0 = damped_inverse(J0[binding], damping)
         N = N - inv0.pinv @ J0[binding]
         condition = inv0.condition
-    second = pinned & ~binding
-    if second.any():
-        y, N, _ = _level(y, N, J0[second], e0[second], damping)
     N0 = N
-    if J1.shape[0]:
-        y, N, c1 = _level(y, N, J1, e1, damping)
-        condition = min(condition, c1)
-    if J2.shape[0]:
-        A = J2 @ N
-        inv2 = damped_inverse(A, damping)
-        y = y + N @ (inv2.pinv @ (e2 - J2 @ y))
-        projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
-        vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
-        condition = min(condition, 0.0 if vanished else inv2.condition)
-    return y, condition, N0, binding | pinned
+    C = J0[~binding]
+    f = np.minimum(e0[~binding], C @ y)
+    for J, e, last in ((J1, e1, False), (J2, e2, True)):
+        if not J.shape[0]:
+            continue
+        y, N, inv = _level(y, N, J, e, damping, C, f)
+        c = inv.condition
+        if last:  # a level-2 task with nothing left of it in the null space is singular
+            projected = float(inv.sigma[0]) if inv.sigma.size else 0.0
+            c = 0.0 if projected <= NULL_SPACE_EPS * float(np.linalg.norm(J)) else c
+        f = np.minimum(f, C @ y)
+        condition = min(condition, c)
+    return y, condition, N0
 
 
 def collision_scale(J: np.ndarray, b: np.ndarray, dx: np.ndarray, s: float) -> float:
@@ -291,7 +289,6 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
     cJ = p.collision_J if p.collision_J is not None else np.zeros((0, n))
     cb = p.collision_b if p.collision_b is not None else np.zeros(0)
     level0: list[int] = []  # collision rows in the set of level 0, in the order they joined
-    pinned = np.zeros(cb.shape[0], dtype=bool)  # ... held as equalities below the binding ones
     dx = np.zeros(n)
     preferred = np.zeros(n) if p.preferred is None else np.where(p.free, p.preferred, 0.0)
     condition = 1.0
@@ -305,14 +302,12 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         start[cols] += preferred[cols]
         e1 = e1 - J1 @ start
         e2 = p.task_e - p.task_J @ start
-        held = np.zeros(0, dtype=bool)
         if cols.size and level0:
             J0 = cJ[level0]
             e0 = cb[level0] - J0 @ start
-            y, condition, _, held = _solve_three(
+            y, condition, _ = _solve_three(
                 J0[:, cols] * scale,
                 e0,
-                pinned[level0],
                 J1[:, cols] * scale,
                 e1,
                 p.task_J[:, cols] * scale,
@@ -325,21 +320,15 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
             y, condition = np.zeros(0), 0.0
         dx = start
         dx[cols] += y * scale
-        # collision rows (inequalities) the step violates join the set, pinned: held as
-        # equalities at their rates below the binding ones (level 0b) from now on
-        as_equality = np.zeros(cb.shape[0], dtype=bool)
-        if held.size:
-            as_equality[level0] = held
+        # collision rows (inequalities) the step violates join the set of level 0: from now on
+        # every level's step keeps them (their multipliers decide which bind)
         violated = [
             i
             for i in range(cb.shape[0])
-            if not as_equality[i] and not pinned[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
+            if i not in level0 and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
         ]
         if violated:
-            for i in violated:
-                if i not in level0:
-                    level0.append(i)
-                pinned[i] = True
+            level0.extend(violated)
             continue
         # swivel-angle limits (linearised): constrain the ones the step would cross
         crossed = False
