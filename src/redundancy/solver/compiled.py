@@ -20,7 +20,7 @@ __all__ = ["damped_pinv", "solve_step_compiled"]
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # as in .step
 DUAL_TOL = 1e-15  # as in .step
-CORRECTION_RHO = 1e-6  # as in .step
+CORRECTION_RHO = 1e-8  # as in .step
 CORRECTION_REG = 1e-9  # as in .step
 
 
@@ -201,6 +201,7 @@ def _level(
     lmax: float,
     C: np.ndarray,
     f: np.ndarray,
+    stiffness: float,
     project: bool,
 ) -> tuple[np.ndarray, np.ndarray, float, float]:
     """One more level in the null space N, its step kept inside C y ≥ f (see
@@ -232,7 +233,7 @@ def _level(
             lam_sq = 0.0  # the damping of J N (the diagonal G − A Aᵀ)
             if m > 0:
                 lam_sq = G[0, 0] - np.dot(A[0], A[0])
-            rho = lam_sq + CORRECTION_RHO
+            rho = lam_sq + stiffness
             R = A @ A.T
             for i in range(m):
                 R[i, i] += rho
@@ -261,10 +262,9 @@ def _three_level(
     e2: np.ndarray,
     thr: float,
     lmax: float,
-) -> tuple[np.ndarray, float, np.ndarray]:
-    """Level 0 (the collision rows of the set, non-empty: the ones that bind at level 0 alone
-    as equalities, the others inequalities for the lower levels) above levels 1 and 2 (see
-    :func:`.step._solve_three`). Returns y, the condition and level 0's null space."""
+) -> tuple[np.ndarray, float]:
+    """Level 0 (the collision rows of the set, non-empty) as inequalities above levels 1 and
+    2 (see :func:`.step._solve_three`). Returns y and the condition."""
     m0, k = J0.shape
     H, full_condition, _, _ = _damped_gram(J0, thr, lmax)
     lam = dual_multipliers(H, e0)
@@ -273,11 +273,8 @@ def _three_level(
     for i in range(m0):
         if lam[i] > 0.0:
             n_bind += 1
-    N = np.eye(k)
     condition = 1.0
     if n_bind == m0:
-        P0 = _cholesky_solve(H, J0).T.copy()
-        N = N - P0 @ J0
         condition = full_condition
     elif n_bind > 0:
         Ja = np.empty((n_bind, k))
@@ -286,31 +283,19 @@ def _three_level(
             if lam[i] > 0.0:
                 Ja[ra] = J0[i]
                 ra += 1
-        Pa, condition, _ = damped_pinv(Ja, thr, lmax)
-        N = N - Pa @ Ja
-    N0 = N.copy()
-    C = np.empty((m0 - n_bind, k))
-    rc = 0
-    for i in range(m0):
-        if not lam[i] > 0.0:
-            C[rc] = J0[i]
-            rc += 1
-    f = C @ y
-    rc = 0
-    for i in range(m0):
-        if not lam[i] > 0.0:
-            f[rc] = min(e0[i], f[rc])
-            rc += 1
+        _, condition, _, _ = _damped_gram(Ja, thr, lmax)
+    N = np.eye(k)
+    f = np.minimum(e0, J0 @ y)  # what level 0 reached (see .step)
     if J1.shape[0] > 0:
-        y, N, c1, _ = _level(y, N, J1, e1, thr, lmax, C, f, True)
+        y, N, c1, _ = _level(y, N, J1, e1, thr, lmax, J0, f, CORRECTION_RHO, True)
         condition = min(condition, c1)
-        f = np.minimum(f, C @ y)
+        f = np.minimum(f, J0 @ y)
     if J2.shape[0] > 0:
-        y, _, c2, projected = _level(y, N, J2, e2, thr, lmax, C, f, False)
+        y, _, c2, projected = _level(y, N, J2, e2, thr, lmax, J0, f, lmax * lmax, False)
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
-    return y, condition, N0
+    return y, condition
 
 
 @njit(cache=True)
@@ -408,7 +393,7 @@ def solve_step_compiled(
                 e0[r] = cb[row] - np.dot(cJ[row], start)
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition, _ = _three_level(J0, e0, J1, e1, J2, e2, threshold, max_damping)
+            y, condition = _three_level(J0, e0, J1, e1, J2, e2, threshold, max_damping)
         elif k > 0:
             y, condition = _two_level(J1, e1, J2, e2, threshold, max_damping)
         else:

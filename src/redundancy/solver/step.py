@@ -98,7 +98,7 @@ class StepResult:
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # σ_max(J₂N₁) below this × ‖J₂‖ counts as an empty null space
 DUAL_TOL = 1e-15  # level 0's multipliers: a gradient or λ at most this counts as 0
-CORRECTION_RHO = 1e-6  # the lower levels' correction: ρ = λ² + this (SI, weighted)
+CORRECTION_RHO = 1e-8  # level 1's correction: ρ = λ² + this (SI, weighted; level 2: λ_max²)
 CORRECTION_REG = 1e-9  # ... its dual's regularisation, relative to its largest diagonal entry
 
 
@@ -185,6 +185,7 @@ def _level(
     damping: Damping,
     C: np.ndarray,
     f: np.ndarray,
+    stiffness: float,
 ) -> tuple[np.ndarray, np.ndarray, DampedInverse]:
     """One more priority level in the null space N, its step kept inside level 0's
     inequalities C y ≥ f (the level-0 rows that are not equalities, f ≤ C y on entry):
@@ -203,7 +204,7 @@ def _level(
         CN = C @ N
         g = f - C @ y - CN @ z
         if float(np.max(g)) > LIMIT_TOL:
-            rho = inv.lambda_sq + CORRECTION_RHO
+            rho = inv.lambda_sq + stiffness
             k = A.shape[1]
             P = np.eye(k) - A.T @ np.linalg.solve(A @ A.T + rho * np.eye(A.shape[0]), A)
             D = P @ CN.T
@@ -223,7 +224,7 @@ def _solve_three(
     J2: np.ndarray,
     e2: np.ndarray,
     damping: Damping,
-) -> tuple[np.ndarray, float, np.ndarray]:
+) -> tuple[np.ndarray, float]:
     """Level 0 (the collision rows of the set, non-empty) above levels 1 and 2.
 
     Level 0 alone (:func:`level0_multipliers`): y₀ = J₀ᵀλ, the smallest step with J₀ y ≥ e₀;
@@ -232,34 +233,31 @@ def _solve_three(
     level 1 in N₀, level 2 in the null space of levels 0 and 1, each step corrected by
     :func:`_level` so that it keeps J_b y ≥ min(e_b, J_b y) of the level above.
     Returns y, the condition and the null space of level 0."""
-    k = J0.shape[1]
     full = damped_inverse(J0, damping)
     lam = level0_multipliers(J0, e0, full.lambda_sq)
     binding = lam > 0.0
     y = J0.T @ lam
     condition = 1.0
-    N = np.eye(k)
     if binding.all():
-        N = N - full.pinv @ J0
         condition = full.condition
     elif binding.any():
-        inv0 = damped_inverse(J0[binding], damping)
-        N = N - inv0.pinv @ J0[binding]
-        condition = inv0.condition
-    N0 = N
-    C = J0[~binding]
-    f = np.minimum(e0[~binding], C @ y)
-    for J, e, last in ((J1, e1, False), (J2, e2, True)):
+        condition = damped_inverse(J0[binding], damping).condition
+    N = np.eye(J0.shape[1])
+    f = np.minimum(e0, J0 @ y)  # what level 0 reached (μ leaves a binding row a little short)
+    for J, e, rho, last in (
+        (J1, e1, CORRECTION_RHO, False),
+        (J2, e2, damping.max_damping**2, True),
+    ):
         if not J.shape[0]:
             continue
-        y, N, inv = _level(y, N, J, e, damping, C, f)
+        y, N, inv = _level(y, N, J, e, damping, J0, f, rho)
         c = inv.condition
         if last:  # a level-2 task with nothing left of it in the null space is singular
             projected = float(inv.sigma[0]) if inv.sigma.size else 0.0
             c = 0.0 if projected <= NULL_SPACE_EPS * float(np.linalg.norm(J)) else c
-        f = np.minimum(f, C @ y)
+        f = np.minimum(f, J0 @ y)
         condition = min(condition, c)
-    return y, condition, N0
+    return y, condition
 
 
 def collision_scale(J: np.ndarray, b: np.ndarray, dx: np.ndarray, s: float) -> float:
@@ -305,7 +303,7 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         if cols.size and level0:
             J0 = cJ[level0]
             e0 = cb[level0] - J0 @ start
-            y, condition, _ = _solve_three(
+            y, condition = _solve_three(
                 J0[:, cols] * scale,
                 e0,
                 J1[:, cols] * scale,
