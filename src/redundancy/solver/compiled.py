@@ -20,8 +20,8 @@ __all__ = ["damped_pinv", "solve_step_compiled"]
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # as in .step
 DUAL_TOL = 1e-15  # as in .step
-CORRECTION_RHO = 1e-8  # as in .step
-CORRECTION_REG = 1e-9  # as in .step
+REPAIR_RHO = 1e-8  # as in .step
+REPAIR_REG = 1e-9  # as in .step
 
 
 @njit(cache=True)
@@ -131,7 +131,7 @@ def _two_level(
 @njit(cache=True)
 def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
     """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (see :func:`.step.dual_multipliers`: the same exact
-    active set, in the same order)."""
+    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI)."""
     m = e0.shape[0]
     lam = _cholesky_solve(H, e0.reshape((m, 1))).reshape(m)
     positive = True
@@ -192,89 +192,80 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _level(
+def repaired(
     y: np.ndarray,
-    N: np.ndarray,
-    J: np.ndarray,
-    e: np.ndarray,
+    J0: np.ndarray,
+    reached: np.ndarray,
+    J1: np.ndarray,
     thr: float,
     lmax: float,
-    C: np.ndarray,
-    f: np.ndarray,
-    stiffness: float,
-    project: bool,
-) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """One more level in the null space N, its step kept inside C y ≥ f (see
-    :func:`.step._level`). Returns y, the null space (N itself unless ``project``), the
-    condition and σ_max of J N."""
-    k = N.shape[0]
-    A = J @ N
-    m = A.shape[0]
-    G, condition, sigma_max, zero = _damped_gram(A, thr, lmax)
-    r = e - J @ y
-    P = np.zeros((k, m))
-    z = np.zeros(k)
-    if zero:
-        pass
-    elif project:  # the null space needs (J N)^#
-        P = _cholesky_solve(G, A).T.copy()
-        z = P @ r
-    else:  # (J N)^# r without forming (J N)^#
-        w = _cholesky_solve(G, r.reshape((m, 1)))
-        z = w.reshape(m) @ A
-    mc = C.shape[0]
-    if mc > 0:
-        CN = C @ N
-        g = f - C @ y - CN @ z
-        worst = -np.inf
-        for i in range(mc):
-            worst = max(worst, g[i])
-        if worst > LIMIT_TOL:
-            lam_sq = 0.0  # the damping of J N (the diagonal G − A Aᵀ)
-            if m > 0:
-                lam_sq = G[0, 0] - np.dot(A[0], A[0])
-            rho = lam_sq + stiffness
-            R = A @ A.T
-            for i in range(m):
-                R[i, i] += rho
-            Q = np.eye(k) - A.T @ _cholesky_solve(R, A)
-            D = Q @ CN.T
-            H = CN @ D
-            top = 1e-300
-            for i in range(mc):
-                top = max(top, H[i, i])
-            for i in range(mc):
-                H[i, i] += CORRECTION_REG * top
-            z = z + D @ dual_multipliers(H, g)
-    y = y + N @ z
-    if project:
-        N = N @ (np.eye(k) - P @ A)
-    return y, N, condition, sigma_max
+) -> np.ndarray:
+    """y with J₀ y ≥ ``reached``: the smallest correction kept out of level 1 where a way
+    exists (see :func:`.step.repaired`)."""
+    m0 = J0.shape[0]
+    g = reached - J0 @ y
+    worst = -np.inf
+    for i in range(m0):
+        worst = max(worst, g[i])
+    if not worst > LIMIT_TOL:
+        return y
+    D = J0.T.copy()
+    m1 = J1.shape[0]
+    if m1 > 0:
+        G, _, _, _ = _damped_gram(J1, thr, lmax)  # J₁J₁ᵀ + λ²I
+        for i in range(m1):
+            G[i, i] += REPAIR_RHO
+        D = D - J1.T @ _cholesky_solve(G, J1 @ D)
+    H = J0 @ D
+    top = 1e-300
+    for i in range(m0):
+        top = max(top, H[i, i])
+    for i in range(m0):
+        H[i, i] += REPAIR_REG * top
+    return y + D @ dual_multipliers(H, g)
 
 
 @njit(cache=True)
 def _three_level(
     J0: np.ndarray,
     e0: np.ndarray,
+    pinned: np.ndarray,
     J1: np.ndarray,
     e1: np.ndarray,
     J2: np.ndarray,
     e2: np.ndarray,
     thr: float,
     lmax: float,
-) -> tuple[np.ndarray, float]:
-    """Level 0 (the collision rows of the set, non-empty) as inequalities above levels 1 and
-    2 (see :func:`.step._solve_three`). Returns y and the condition."""
+) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+    """Level 0 (the collision rows of the set, non-empty: the ones that bind at level 0 alone,
+    then the ``pinned`` others in their null space) above levels 1 and 2 (see
+    :func:`.step._solve_three`). Returns y, the condition, level 0's null space and the rows
+    held as equalities."""
     m0, k = J0.shape
     H, full_condition, _, _ = _damped_gram(J0, thr, lmax)
     lam = dual_multipliers(H, e0)
     y = lam @ J0
-    n_bind = 0
+    alone = np.minimum(e0, J0 @ y)  # what level 0 alone reached (see .step)
+    binding = np.zeros(m0, dtype=np.bool_)
+    second = np.zeros(m0, dtype=np.bool_)
     for i in range(m0):
-        if lam[i] > 0.0:
+        binding[i] = lam[i] > 0.0
+        second[i] = pinned[i] and not binding[i]
+    held = np.zeros(m0, dtype=np.bool_)
+    n_bind = 0
+    n_second = 0
+    for i in range(m0):
+        if binding[i]:
             n_bind += 1
+            held[i] = True
+        elif second[i]:
+            n_second += 1
+            held[i] = True
+    N = np.eye(k)
     condition = 1.0
     if n_bind == m0:
+        P0 = _cholesky_solve(H, J0).T.copy()
+        N = N - P0 @ J0
         condition = full_condition
     elif n_bind > 0:
         Ja = np.empty((n_bind, k))
@@ -283,19 +274,49 @@ def _three_level(
             if lam[i] > 0.0:
                 Ja[ra] = J0[i]
                 ra += 1
-        _, condition, _, _ = _damped_gram(Ja, thr, lmax)
-    N = np.eye(k)
-    f = np.minimum(e0, J0 @ y)  # what level 0 reached (see .step)
+        Pa, condition, _ = damped_pinv(Ja, thr, lmax)
+        N = N - Pa @ Ja
+    if n_second > 0:
+        Jb = np.empty((n_second, k))
+        eb = np.empty(n_second)
+        rb = 0
+        for i in range(m0):
+            if second[i]:
+                Jb[rb] = J0[i]
+                eb[rb] = e0[i]
+                rb += 1
+        if n_bind == 0:  # N = I: no products with it
+            if n_second == m0:  # Jb = J0: its damped Gram matrix is H
+                Pb = _cholesky_solve(H, J0).T.copy()
+            else:
+                Pb, _, _ = damped_pinv(Jb, thr, lmax)
+            y = y + Pb @ (eb - Jb @ y)
+            N = N - Pb @ Jb
+        else:
+            A = Jb @ N
+            Pb, _, _ = damped_pinv(A, thr, lmax)
+            y = y + N @ (Pb @ (eb - Jb @ y))
+            N = N @ (np.eye(k) - Pb @ A)
+    N0 = N.copy()
+    reached = np.minimum(e0, J0 @ y)  # level 0b's compromise, inside the margin at least alone
+    for i in range(m0):
+        if e0[i] > 0.0:
+            reached[i] = max(reached[i], alone[i])
     if J1.shape[0] > 0:
-        y, N, c1, _ = _level(y, N, J1, e1, thr, lmax, J0, f, CORRECTION_RHO, True)
+        A = J1 @ N
+        P1, c1, _ = damped_pinv(A, thr, lmax)
+        y = y + N @ (P1 @ (e1 - J1 @ y))
+        N = N @ (np.eye(k) - P1 @ A)
         condition = min(condition, c1)
-        f = np.minimum(f, J0 @ y)
     if J2.shape[0] > 0:
-        y, _, c2, projected = _level(y, N, J2, e2, thr, lmax, J0, f, lmax * lmax, False)
+        A = J2 @ N
+        z, c2, projected = damped_solve(A, e2 - J2 @ y, thr, lmax)
+        y = y + N @ z
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
-    return y, condition
+    y = repaired(y, J0, reached, J1, thr, lmax)
+    return y, condition, N0, held
 
 
 @njit(cache=True)
@@ -363,6 +384,7 @@ def solve_step_compiled(
     dx[:] = 0.0
     in0 = np.zeros(mc, dtype=np.bool_)
     order0 = np.zeros(mc, dtype=np.int64)  # level-0 rows in the order they joined
+    pinned = np.zeros(mc, dtype=np.bool_)  # ... held as equalities below the binding ones
     m0 = 0
     for it in range(1, max_iterations + 1):
         iterations = it
@@ -385,15 +407,22 @@ def solve_step_compiled(
                 J1[r, c] = J1full[r, col] * scale[c]
             for r in range(m2):
                 J2[r, c] = tJ[r, col] * scale[c]
+        bound = np.zeros(mc, dtype=np.bool_)
         if k > 0 and m0 > 0:
             J0 = np.empty((m0, k))
             e0 = np.empty(m0)
+            pin0 = np.empty(m0, dtype=np.bool_)
             for r in range(m0):
                 row = order0[r]
                 e0[r] = cb[row] - np.dot(cJ[row], start)
+                pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition = _three_level(J0, e0, J1, e1, J2, e2, threshold, max_damping)
+            y, condition, _, held = _three_level(
+                J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping
+            )
+            for r in range(m0):
+                bound[order0[r]] = held[r]
         elif k > 0:
             y, condition = _two_level(J1, e1, J2, e2, threshold, max_damping)
         else:
@@ -402,15 +431,22 @@ def solve_step_compiled(
         dx[:] = start
         for c in range(k):
             dx[cols[c]] += y[c] * scale[c]
-        # collision rows the step violates join the set of level 0 (see .step)
+        # collision rows the step violates join the set; the ones that bind the smallest
+        # correction of the step in level 0's null space are pinned (see .step)
         nv = 0
+        violated = np.empty(mc, dtype=np.int64)
         for i in range(mc):
-            if not in0[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
+            if not bound[i] and not pinned[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
+                violated[nv] = i
                 nv += 1
-                in0[i] = True
-                order0[m0] = i
-                m0 += 1
         if nv > 0:
+            for r in range(nv):
+                row = violated[r]
+                if not in0[row]:
+                    in0[row] = True
+                    order0[m0] = row
+                    m0 += 1
+                pinned[row] = True
             continue
         crossed = False
         for i in range(n_sw):

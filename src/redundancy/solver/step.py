@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .damping import DampedInverse, Damping, damped_inverse
+from .damping import Damping, damped_inverse
 
 __all__ = ["StepProblem", "StepResult", "SwivelLimit", "solve_step"]
 
@@ -98,8 +98,8 @@ class StepResult:
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # σ_max(J₂N₁) below this × ‖J₂‖ counts as an empty null space
 DUAL_TOL = 1e-15  # level 0's multipliers: a gradient or λ at most this counts as 0
-CORRECTION_RHO = 1e-8  # level 1's correction: ρ = λ² + this (SI, weighted; level 2: λ_max²)
-CORRECTION_REG = 1e-9  # ... its dual's regularisation, relative to its largest diagonal entry
+REPAIR_RHO = 1e-8  # the repair's metric: HOLD's null space softened by λ² + this (SI)
+REPAIR_REG = 1e-9  # ... its dual's regularisation, relative to its largest diagonal entry
 
 
 def _solve(
@@ -178,86 +178,101 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
 
 
 def _level(
-    y: np.ndarray,
-    N: np.ndarray,
-    J: np.ndarray,
-    e: np.ndarray,
-    damping: Damping,
-    C: np.ndarray,
-    f: np.ndarray,
-    stiffness: float,
-) -> tuple[np.ndarray, np.ndarray, DampedInverse]:
-    """One more priority level in the null space N, its step kept inside level 0's
-    inequalities C y ≥ f (the level-0 rows that are not equalities, f ≤ C y on entry):
-    the damped least-squares step z = (J N)^# (e − J y), and if it violates a row, the
-    smallest correction δ in the metric of the level's own damped objective,
-    min ½ δᵀ(AᵀA + ρI)δ s.t. C N (z + δ) ≥ f − C y, A = J N, ρ = λ² + ``CORRECTION_RHO``:
-    δ = P (C N)ᵀ ν with P = ρ (AᵀA + ρI)⁻¹ = I − Aᵀ(AAᵀ + ρI)⁻¹A (the level's own null space,
-    softened by ρ) and ν ≥ 0 the multipliers of :func:`dual_multipliers` on
-    H = C N P (C N)ᵀ (+ a relative ``CORRECTION_REG``). The correction moves in what the
-    level leaves free first; the level gives way (its error grows) only where it must.
-    Returns y + N (z + δ), the null space N (I − (J N)^# J N) and the damped inverse of J N."""
+    y: np.ndarray, N: np.ndarray, J: np.ndarray, e: np.ndarray, damping: Damping
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """One more priority level in the null space N: y + N (J N)^# (e − J y), its null space
+    N (I − (J N)^# J N) and the condition of J N."""
     A = J @ N
     inv = damped_inverse(A, damping)
-    z = inv.pinv @ (e - J @ y)
-    if C.shape[0]:
-        CN = C @ N
-        g = f - C @ y - CN @ z
-        if float(np.max(g)) > LIMIT_TOL:
-            rho = inv.lambda_sq + stiffness
-            k = A.shape[1]
-            P = np.eye(k) - A.T @ np.linalg.solve(A @ A.T + rho * np.eye(A.shape[0]), A)
-            D = P @ CN.T
-            H = CN @ D
-            H = H + CORRECTION_REG * max(float(np.max(np.diag(H))), 1e-300) * np.eye(H.shape[0])
-            z = z + D @ dual_multipliers(H, g)
-    y = y + N @ z
+    y = y + N @ (inv.pinv @ (e - J @ y))
     N = N @ (np.eye(N.shape[0]) - inv.pinv @ A)
-    return y, N, inv
+    return y, N, inv.condition
 
 
 def _solve_three(
     J0: np.ndarray,
     e0: np.ndarray,
+    pinned: np.ndarray,
     J1: np.ndarray,
     e1: np.ndarray,
     J2: np.ndarray,
     e2: np.ndarray,
     damping: Damping,
-) -> tuple[np.ndarray, float]:
+) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
     """Level 0 (the collision rows of the set, non-empty) above levels 1 and 2.
 
-    Level 0 alone (:func:`level0_multipliers`): y₀ = J₀ᵀλ, the smallest step with J₀ y ≥ e₀;
-    the rows with λ > 0 (they bind at level 0 alone: a pair pushed out from inside the margin)
-    are equalities, N₀ = I − J̃ₐ^# J̃ₐ. The others stay inequalities for the lower levels:
-    level 1 in N₀, level 2 in the null space of levels 0 and 1, each step corrected by
-    :func:`_level` so that it keeps J_b y ≥ min(e_b, J_b y) of the level above.
-    Returns y, the condition and the null space of level 0."""
+    Level 0 splits by :func:`level0_multipliers`: the rows with λ > 0 (they bind at level 0
+    alone: a pair pushed out from inside the margin) are equalities, y₀ = J₀ᵀλ,
+    N₀ = I − J̃ₐ^# J̃ₐ; the ``pinned`` rows among the others (chosen by :func:`solve_step` when
+    a lower level's step violated them) follow as equalities at their rates in N₀ (level 0b);
+    the rest of the set is satisfied by y₀ and stays an inequality, checked after the solve.
+    Then level 1 in the null space of level 0, level 2 in that of levels 0 and 1.
+    Returns y, the condition, the null space of level 0 and the rows held as equalities."""
+    k = J0.shape[1]
     full = damped_inverse(J0, damping)
     lam = level0_multipliers(J0, e0, full.lambda_sq)
     binding = lam > 0.0
     y = J0.T @ lam
+    alone = np.minimum(e0, J0 @ y)  # what level 0 alone reached (μ: a binding row a bit short)
     condition = 1.0
+    N = np.eye(k)
     if binding.all():
+        N = N - full.pinv @ J0
         condition = full.condition
     elif binding.any():
-        condition = damped_inverse(J0[binding], damping).condition
-    N = np.eye(J0.shape[1])
-    f = np.minimum(e0, J0 @ y)  # what level 0 reached (μ leaves a binding row a little short)
-    for J, e, rho, last in (
-        (J1, e1, CORRECTION_RHO, False),
-        (J2, e2, damping.max_damping**2, True),
-    ):
-        if not J.shape[0]:
-            continue
-        y, N, inv = _level(y, N, J, e, damping, J0, f, rho)
-        c = inv.condition
-        if last:  # a level-2 task with nothing left of it in the null space is singular
-            projected = float(inv.sigma[0]) if inv.sigma.size else 0.0
-            c = 0.0 if projected <= NULL_SPACE_EPS * float(np.linalg.norm(J)) else c
-        f = np.minimum(f, J0 @ y)
-        condition = min(condition, c)
-    return y, condition
+        inv0 = damped_inverse(J0[binding], damping)
+        N = N - inv0.pinv @ J0[binding]
+        condition = inv0.condition
+    second = pinned & ~binding
+    if second.any():
+        y, N, _ = _level(y, N, J0[second], e0[second], damping)
+    N0 = N
+    # what the lower levels must leave: level 0b's compromise, and inside the margin (e > 0:
+    # pushed apart) at least level 0 alone
+    reached = np.minimum(e0, J0 @ y)
+    reached = np.where(e0 > 0.0, np.maximum(reached, alone), reached)
+    if J1.shape[0]:
+        y, N, c1 = _level(y, N, J1, e1, damping)
+        condition = min(condition, c1)
+    if J2.shape[0]:
+        A = J2 @ N
+        inv2 = damped_inverse(A, damping)
+        y = y + N @ (inv2.pinv @ (e2 - J2 @ y))
+        projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
+        vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
+        condition = min(condition, 0.0 if vanished else inv2.condition)
+    y = repaired(y, J0, reached, J1, damping)
+    return y, condition, N0, binding | pinned
+
+
+def repaired(
+    y: np.ndarray, J0: np.ndarray, reached: np.ndarray, J1: np.ndarray, damping: Damping
+) -> np.ndarray:
+    """The step y with no row of level 0 below what level 0 alone reached, J₀ y ≥ ``reached``.
+
+    Levels 0b, 1 and 2 are damped solves: where level 0b's rows are nearly parallel (pairs of
+    neighbouring links on one spot) its inverse is damped and its null space is not one, so
+    level 0b's compromise and the lower levels' step leaking through it can carry a row below
+    its rate — a pair inside the margin then approaches, and the final scaling stops the
+    whole step. When that
+    happens, the smallest correction that restores every row, kept out of level 1 (HOLD, kept
+    control points) where a way exists: min ½ δᵀ(J₁ᵀJ₁ + ρI)δ s.t. J₀ (y + δ) ≥ reached,
+    ρ = λ²(J₁) + ``REPAIR_RHO``, i.e. δ = P J₀ᵀ ν with P = I − J₁ᵀ(J₁J₁ᵀ + ρI)⁻¹J₁ (P = I
+    without level 1) and ν ≥ 0 from :func:`dual_multipliers` on H = J₀ P J₀ᵀ (+ a relative
+    ``REPAIR_REG``). A row left as it is costs nothing: y is returned unchanged unless a row
+    is short by more than ``LIMIT_TOL``."""
+    g = reached - J0 @ y
+    if not float(np.max(g)) > LIMIT_TOL:
+        return y
+    k = J0.shape[1]
+    P = np.eye(k)
+    if J1.shape[0]:
+        rho = damped_inverse(J1, damping).lambda_sq + REPAIR_RHO
+        P = P - J1.T @ np.linalg.solve(J1 @ J1.T + rho * np.eye(J1.shape[0]), J1)
+    D = P @ J0.T
+    H = J0 @ D
+    H = H + REPAIR_REG * max(float(np.max(np.diag(H))), 1e-300) * np.eye(H.shape[0])
+    return y + D @ dual_multipliers(H, g)
 
 
 def collision_scale(J: np.ndarray, b: np.ndarray, dx: np.ndarray, s: float) -> float:
@@ -287,6 +302,7 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
     cJ = p.collision_J if p.collision_J is not None else np.zeros((0, n))
     cb = p.collision_b if p.collision_b is not None else np.zeros(0)
     level0: list[int] = []  # collision rows in the set of level 0, in the order they joined
+    pinned = np.zeros(cb.shape[0], dtype=bool)  # ... held as equalities below the binding ones
     dx = np.zeros(n)
     preferred = np.zeros(n) if p.preferred is None else np.where(p.free, p.preferred, 0.0)
     condition = 1.0
@@ -300,12 +316,14 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
         start[cols] += preferred[cols]
         e1 = e1 - J1 @ start
         e2 = p.task_e - p.task_J @ start
+        held = np.zeros(0, dtype=bool)
         if cols.size and level0:
             J0 = cJ[level0]
             e0 = cb[level0] - J0 @ start
-            y, condition = _solve_three(
+            y, condition, _, held = _solve_three(
                 J0[:, cols] * scale,
                 e0,
+                pinned[level0],
                 J1[:, cols] * scale,
                 e1,
                 p.task_J[:, cols] * scale,
@@ -318,15 +336,21 @@ def solve_step(problem: StepProblem, damping: Damping, max_iterations: int = 8) 
             y, condition = np.zeros(0), 0.0
         dx = start
         dx[cols] += y * scale
-        # collision rows (inequalities) the step violates join the set of level 0: from now on
-        # every level's step keeps them (their multipliers decide which bind)
+        # collision rows (inequalities) the step violates join the set, pinned: held as
+        # equalities at their rates below the binding ones (level 0b) from now on
+        as_equality = np.zeros(cb.shape[0], dtype=bool)
+        if held.size:
+            as_equality[level0] = held
         violated = [
             i
             for i in range(cb.shape[0])
-            if i not in level0 and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
+            if not as_equality[i] and not pinned[i] and float(cJ[i] @ dx) < float(cb[i]) - LIMIT_TOL
         ]
         if violated:
-            level0.extend(violated)
+            for i in violated:
+                if i not in level0:
+                    level0.append(i)
+                pinned[i] = True
             continue
         # swivel-angle limits (linearised): constrain the ones the step would cross
         crossed = False
