@@ -377,7 +377,11 @@ def test_both_implementations_agree_under_the_constraint() -> None:
     assert np.abs(np.array(a.min_mm) - np.array(b.min_mm)).max() < 1e-6
 
 
-@pytest.mark.parametrize(("name", "depth", "within"), [("smartpal5", 0.6, 50)])
+@pytest.mark.parametrize(
+    ("name", "depth", "within"),
+    # PR2's left gripper starts deeper (2.3 mm from the vehicle's shell, not 9): 150 cycles
+    [("smartpal5", 0.6, 50), ("tiago_dual", 0.6, 50), ("pr2", 0.6, 150)],
+)
 def test_a_held_hand_gives_way_to_the_collision(name: str, depth: float, within: int) -> None:
     """A held hand against a collision: the collision wins and the status says so.
 
@@ -389,7 +393,7 @@ def test_a_held_hand_gives_way_to_the_collision(name: str, depth: float, within:
     outranks the hold: the distance grows back to d_safe, the held hand drifts off its pose,
     ``collision_limited`` and ``status_out[0] = 0`` (the held hand is not where it should be)
     say so. Without avoidance the same run stays inside the margin with the hand held.
-    Back to d_safe − 1 mm within ``within`` cycles (SmartPal5: 50)."""
+    Back to d_safe − 1 mm within ``within`` cycles (SmartPal5, TIAGo++: 50; PR2: 150)."""
     robot = _robot(name)
     off = rd.CoreConfig(collision_avoidance=False)
     free = rd.RedundancySolutionCore(DT, robot=robot, config=off)
@@ -428,12 +432,16 @@ def test_a_held_hand_gives_way_to_the_collision(name: str, depth: float, within:
         return record
 
     on, without = hold(True), hold(False)
+    # HOLD latches the left hand where the first cycle finds it (``kept`` is the pose the last
+    # cycle of the drive was solved from, one step earlier)
+    latched = on.xyzr[0]
+    assert np.array_equal(latched, without.xyzr[0])
     # the collision wins: back to d_safe, never closer than at the start
     assert min(on.min_mm) >= on.min_mm[0] - 1e-6
     assert on.min_mm[-1] >= SAFE_MM - MARGIN_MM, on.min_mm[-1]
     assert all(m >= SAFE_MM - MARGIN_MM for m in on.min_mm[within:]), min(on.min_mm[within:])
     # ... and the held hand gives way (the right hand, free, stays)
-    drift = [pose_error(x[12:24], kept[12:24])[0] for x in on.xyzr]
+    drift = [pose_error(x[12:24], latched[12:24])[0] for x in on.xyzr]
     assert drift[-1] > 1.0, drift[-1]
     assert max(pose_error(x[:12], kept[:12])[0] for x in on.xyzr) <= 0.5
     # the output says so: the constraint bound, the held hand is off its pose (not converged)
@@ -442,5 +450,6 @@ def test_a_held_hand_gives_way_to_the_collision(name: str, depth: float, within:
     # without avoidance the hand is held inside the margin: the same run collides
     assert max(without.min_mm) < SAFE_MM - MARGIN_MM, max(without.min_mm)
     assert not any(without.limited)
-    assert max(pose_error(x[12:24], kept[12:24])[0] for x in without.xyzr) <= 0.1
+    held_drift = max(pose_error(x[12:24], latched[12:24])[0] for x in without.xyzr)
+    assert held_drift <= 0.1, held_drift
     assert all(s[0] == 1.0 for s in without.status[10:])
