@@ -379,8 +379,8 @@ def test_both_implementations_agree_under_the_constraint() -> None:
 
 @pytest.mark.parametrize(
     ("name", "depth", "within"),
-    # PR2's left gripper starts deeper (2.3 mm from the vehicle's shell, not 9): 150 cycles
-    [("smartpal5", 0.6, 50), ("tiago_dual", 0.6, 50), ("pr2", 0.6, 150)],
+    # TIAGo++ and PR2 start deeper (4.0 and 2.3 mm from the vehicle; SmartPal5 17.6 mm)
+    [("smartpal5", 0.6, 50), ("tiago_dual", 0.6, 60), ("pr2", 0.6, 150)],
 )
 def test_a_held_hand_gives_way_to_the_collision(name: str, depth: float, within: int) -> None:
     """A held hand against a collision: the collision wins and the status says so.
@@ -393,7 +393,7 @@ def test_a_held_hand_gives_way_to_the_collision(name: str, depth: float, within:
     outranks the hold: the distance grows back to d_safe, the held hand drifts off its pose,
     ``collision_limited`` and ``status_out[0] = 0`` (the held hand is not where it should be)
     say so. Without avoidance the same run stays inside the margin with the hand held.
-    Back to d_safe − 1 mm within ``within`` cycles (SmartPal5, TIAGo++: 50; PR2: 150)."""
+    Back to d_safe − 1 mm within ``within`` cycles (SmartPal5: 50, TIAGo++: 60, PR2: 150)."""
     robot = _robot(name)
     off = rd.CoreConfig(collision_avoidance=False)
     free = rd.RedundancySolutionCore(DT, robot=robot, config=off)
