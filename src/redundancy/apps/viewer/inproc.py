@@ -41,8 +41,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from redundancy.arrays import FloatArray
 from redundancy.components.names import ComponentType
 from redundancy.components.ports import port_catalog
 from redundancy.core import RedundancySolutionCore
@@ -78,7 +78,6 @@ from .session import (
 
 __all__ = ["CoreOnlySession", "OperatorComponent", "SampleSystemSession"]
 
-FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 CORE = ComponentType.CORE
@@ -500,27 +499,25 @@ class SampleSystemSession(_SteppedSession):
     def _call_core(self, operation: str, *args: object) -> Any:
         return self._built.operator.to_redundancy.call(operation, *args)
 
-    def _current_targets(self) -> FloatArray | None:
-        core = self._built.core
-        sample = core.xyzR_in.latest
+    def _current(self, target_in: InPort[Any], current_out: OutPort[Any]) -> FloatArray | None:
+        """The core's latest input on ``target_in``, else its last output on ``current_out``."""
+        sample = target_in.latest
         if sample is not None:
             return _array(sample.value)
-        return None if core.xyzR_out.last is None else _array(core.xyzR_out.last.value)
+        return None if current_out.last is None else _array(current_out.last.value)
+
+    def _current_targets(self) -> FloatArray | None:
+        core = self._built.core
+        return self._current(core.xyzR_in, core.xyzR_out)
 
     def _current_axes(self) -> FloatArray | None:
         core = self._built.core
-        sample = core.redun_ref_in.latest
-        if sample is not None:
-            return _array(sample.value)
-        return None if core.redun_cur_out.last is None else _array(core.redun_cur_out.last.value)
+        return self._current(core.redun_ref_in, core.redun_cur_out)
 
     def set_teleoperation(self, enabled: bool) -> None:
-        with self._lock:
-            hands = self._built.operator.overrides.hands
-            if enabled:
-                hands.start(self._current_targets())
-            else:
-                hands.stop(float(self._built.context.now))
+        with self._lock:  # under the lock: a restart rebuilds the system
+            now = float(self._built.context.now)
+            self._built.operator.overrides.hands.switch(enabled, self._current_targets(), now)
 
     def set_hand_target(self, arm: int, pose_in_O: FloatArray) -> None:
         with self._lock:
@@ -528,11 +525,8 @@ class SampleSystemSession(_SteppedSession):
 
     def set_redundant_override(self, enabled: bool) -> None:
         with self._lock:
-            axes = self._built.operator.overrides.axes
-            if enabled:
-                axes.start(self._current_axes())
-            else:
-                axes.stop(float(self._built.context.now))
+            now = float(self._built.context.now)
+            self._built.operator.overrides.axes.switch(enabled, self._current_axes(), now)
 
     def set_redundant_targets(self, values: FloatArray) -> None:
         with self._lock:
@@ -651,10 +645,7 @@ class CoreOnlySession(_SteppedSession):
 
     def set_teleoperation(self, enabled: bool) -> None:
         with self._lock:
-            if enabled:
-                self._overrides.hands.start(self._x_in)
-            else:
-                self._overrides.hands.stop(self._t)
+            self._overrides.hands.switch(enabled, self._x_in, self._t)
 
     def set_hand_target(self, arm: int, pose_in_O: FloatArray) -> None:
         with self._lock:
@@ -662,10 +653,7 @@ class CoreOnlySession(_SteppedSession):
 
     def set_redundant_override(self, enabled: bool) -> None:
         with self._lock:
-            if enabled:
-                self._overrides.axes.start(self._r_in)
-            else:
-                self._overrides.axes.stop(self._t)
+            self._overrides.axes.switch(enabled, self._r_in, self._t)
 
     def set_redundant_targets(self, values: FloatArray) -> None:
         with self._lock:

@@ -33,9 +33,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
+from redundancy.arrays import FloatArray
 from redundancy.components.quintic import quintic_blend
 from redundancy.core.types import LimitValue, ReturnID
 from redundancy.model import RobotDescription
@@ -55,7 +55,6 @@ __all__ = [
     "hand_errors",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 logger = logging.getLogger("redundancy.viewer")
 
 OPERATIONS = (
@@ -212,6 +211,13 @@ class TargetOverride:
             self.active = False
             self._from = None if self.last is None else self.last.copy()
             self._since = now
+
+    def switch(self, enabled: bool, initial: FloatArray | None, now: float) -> None:
+        """:meth:`start` from ``initial`` when ``enabled``, else :meth:`stop` at ``now`` [s]."""
+        if enabled:
+            self.start(initial)
+        else:
+            self.stop(now)
 
     def set(self, value: FloatArray) -> None:
         """The operator's value (used while :attr:`active`)."""
