@@ -222,7 +222,8 @@ def repaired(
         top = max(top, H[i, i])
     for i in range(m0):
         H[i, i] += REPAIR_REG * top
-    return y + D @ dual_multipliers(H, g)
+    out: np.ndarray = y + D @ dual_multipliers(H, g)
+    return out
 
 
 @njit(cache=True)

@@ -272,7 +272,8 @@ def repaired(
     D = P @ J0.T
     H = J0 @ D
     H = H + REPAIR_REG * max(float(np.max(np.diag(H))), 1e-300) * np.eye(H.shape[0])
-    return y + D @ dual_multipliers(H, g)
+    out: np.ndarray = y + D @ dual_multipliers(H, g)
+    return out
 
 
 def collision_scale(J: np.ndarray, b: np.ndarray, dx: np.ndarray, s: float) -> float:
