@@ -98,7 +98,8 @@ class StepResult:
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # σ_max(J₂N₁) below this × ‖J₂‖ counts as an empty null space
 DUAL_TOL = 1e-15  # level 0's multipliers: a gradient or λ at most this counts as 0
-TWIN_COSINE = 0.999  # collision rows this parallel (weighted) are near-duplicates
+REPAIR_RHO = 1e-8  # the repair's metric: HOLD's null space softened by λ² + this (SI)
+REPAIR_REG = 1e-9  # ... its dual's regularisation, relative to its largest diagonal entry
 
 
 def _solve(
@@ -134,11 +135,15 @@ def level0_multipliers(J0: np.ndarray, e0: np.ndarray, mu: float) -> np.ndarray:
     (y = J₀ᵀλ), with the damping μ = λ² of §6 as its regularisation: λ minimises
     ½λᵀ(J₀J₀ᵀ + μI)λ − e₀ᵀλ over λ ≥ 0. When every row binds, λ = (J₀J₀ᵀ + μI)⁻¹e₀ and
     y = J₀^# e₀ (the damped least-squares solution of the rows as equalities). A row with λ = 0
-    is satisfied by the push of the others (a near-duplicate row at a lower rate). Exact
-    active set (Lawson–Hanson): start from λ = 0, free the row of largest gradient, solve on the
-    free rows, step back to the boundary when a free λ turns ≤ 0."""
-    m = J0.shape[0]
-    H = J0 @ J0.T + mu * np.eye(m)
+    is satisfied by the push of the others (a near-duplicate row at a lower rate)."""
+    return dual_multipliers(J0 @ J0.T + mu * np.eye(J0.shape[0]), e0)
+
+
+def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
+    """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (H symmetric positive definite, m × m, m small). Exact
+    active set (Lawson–Hanson): start from λ = 0, free the row of largest gradient, solve on
+    the free rows, step back to the boundary when a free λ turns ≤ 0."""
+    m = H.shape[0]
     lam = np.linalg.solve(H, e0)
     if np.all(lam > 0.0):
         return lam
@@ -170,36 +175,6 @@ def level0_multipliers(J0: np.ndarray, e0: np.ndarray, mu: float) -> np.ndarray:
                     free[i] = False
                     lam[i] = 0.0
     return lam
-
-
-def twins_dropped(
-    J0: np.ndarray, e0: np.ndarray, second: np.ndarray, binding: np.ndarray
-) -> np.ndarray:
-    """The rows of ``second`` (level 0b) without near-duplicates: taken in the order of their
-    rate per unit gradient e/‖J‖ (the most demanding first), a row whose gradient is parallel
-    to within ``TWIN_COSINE`` to a binding row or to one taken already is left out (two pairs
-    between the same links, neighbouring links at the same spot: as equalities at different
-    rates they would fight in the damped solve; the one left out is satisfied, to first order,
-    through its twin)."""
-    norm = np.sqrt(np.einsum("ij,ij->i", J0, J0))
-    demand = e0 / np.maximum(norm, 1e-300)
-    kept = binding.copy()
-    out = np.zeros(second.shape[0], dtype=bool)
-    left = [i for i in range(second.shape[0]) if second[i]]
-    while left:
-        r = left[0]
-        for c in left:
-            if demand[c] > demand[r]:
-                r = c
-        left.remove(r)
-        twin = False
-        for j in range(second.shape[0]):
-            if kept[j] and abs(float(J0[r] @ J0[j])) > TWIN_COSINE * float(norm[r] * norm[j]):
-                twin = True
-        if not twin:
-            out[r] = True
-            kept[r] = True
-    return out
 
 
 def _level(
@@ -238,6 +213,7 @@ def _solve_three(
     lam = level0_multipliers(J0, e0, full.lambda_sq)
     binding = lam > 0.0
     y = J0.T @ lam
+    alone = np.minimum(e0, J0 @ y)  # what level 0 alone reached (μ: a binding row a bit short)
     condition = 1.0
     N = np.eye(k)
     if binding.all():
@@ -251,6 +227,10 @@ def _solve_three(
     if second.any():
         y, N, _ = _level(y, N, J0[second], e0[second], damping)
     N0 = N
+    # what the lower levels must leave: level 0b's compromise, and inside the margin (e > 0:
+    # pushed apart) at least level 0 alone
+    reached = np.minimum(e0, J0 @ y)
+    reached = np.where(e0 > 0.0, np.maximum(reached, alone), reached)
     if J1.shape[0]:
         y, N, c1 = _level(y, N, J1, e1, damping)
         condition = min(condition, c1)
@@ -261,7 +241,39 @@ def _solve_three(
         projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
         vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
         condition = min(condition, 0.0 if vanished else inv2.condition)
+    y = repaired(y, J0, reached, J1, damping)
     return y, condition, N0, binding | pinned
+
+
+def repaired(
+    y: np.ndarray, J0: np.ndarray, reached: np.ndarray, J1: np.ndarray, damping: Damping
+) -> np.ndarray:
+    """The step y with no row of level 0 below what level 0 alone reached, J₀ y ≥ ``reached``.
+
+    Levels 0b, 1 and 2 are damped solves: where level 0b's rows are nearly parallel (pairs of
+    neighbouring links on one spot) its inverse is damped and its null space is not one, so
+    level 0b's compromise and the lower levels' step leaking through it can carry a row below
+    its rate — a pair inside the margin then approaches, and the final scaling stops the
+    whole step. When that
+    happens, the smallest correction that restores every row, kept out of level 1 (HOLD, kept
+    control points) where a way exists: min ½ δᵀ(J₁ᵀJ₁ + ρI)δ s.t. J₀ (y + δ) ≥ reached,
+    ρ = λ²(J₁) + ``REPAIR_RHO``, i.e. δ = P J₀ᵀ ν with P = I − J₁ᵀ(J₁J₁ᵀ + ρI)⁻¹J₁ (P = I
+    without level 1) and ν ≥ 0 from :func:`dual_multipliers` on H = J₀ P J₀ᵀ (+ a relative
+    ``REPAIR_REG``). A row left as it is costs nothing: y is returned unchanged unless a row
+    is short by more than ``LIMIT_TOL``."""
+    g = reached - J0 @ y
+    if not float(np.max(g)) > LIMIT_TOL:
+        return y
+    k = J0.shape[1]
+    P = np.eye(k)
+    if J1.shape[0]:
+        rho = damped_inverse(J1, damping).lambda_sq + REPAIR_RHO
+        P = P - J1.T @ np.linalg.solve(J1 @ J1.T + rho * np.eye(J1.shape[0]), J1)
+    D = P @ J0.T
+    H = J0 @ D
+    H = H + REPAIR_REG * max(float(np.max(np.diag(H))), 1e-300) * np.eye(H.shape[0])
+    out: np.ndarray = y + D @ dual_multipliers(H, g)
+    return out
 
 
 def collision_scale(J: np.ndarray, b: np.ndarray, dx: np.ndarray, s: float) -> float:
