@@ -24,6 +24,7 @@ KERNEL_FILES = (
     "core/escape.py",
     "core/lead.py",
     "solver/compiled.py",
+    "solver/eigen.py",
     "solver/differential.py",
     "solver/limit_avoidance.py",
     "ik/kernel.py",

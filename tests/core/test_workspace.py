@@ -8,7 +8,7 @@ import pytest
 
 import redundancy as rd
 from redundancy.core import workspace as ws
-from redundancy.core.compiled import _unpack
+from redundancy.core.compiled import _unpack, _unpack_lead
 from redundancy.kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
 from tests.robots import robot_named
 
@@ -43,6 +43,7 @@ def test_the_kernel_unpacks_every_field_as_declared(name: str) -> None:
         (S, ws.STATE),
         (plan, ws.PLAN),
         (Col, ws.COLLISION),
+        (_unpack_lead(w.F, w.I, w.L), ws.LEAD),
     ]
     for views, names in groups:
         assert len(views) == len(names)
@@ -69,6 +70,8 @@ def test_the_owners_hold_the_packed_views() -> None:
         assert np.shares_memory(getattr(core, attribute), views[field]), field
     for attribute in core.collision.BUFFERS:
         assert np.shares_memory(getattr(core.collision, attribute), views[f"col_{attribute}"])
+    for field, attribute in ws.LEAD_FIELDS:
+        assert np.shares_memory(getattr(core, attribute), views[field]), field
     offset = dict(COMPILED_TABLES)["offset"]
     assert np.shares_memory(getattr(core.kinematics, offset), views["offset"])
 

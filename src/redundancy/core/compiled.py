@@ -21,15 +21,17 @@ from ..kinematics.kernels import log3, update_kinematics
 from ..solver.compiled import solve_step_compiled
 from ..solver.differential import drive_columns, drive_step
 from ..solver.limit_avoidance import preferred_step
-from .escape import attraction_step
+from .escape import attraction_step, track
+from .lead import FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
-from .workspace import KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
+from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
 
 __all__ = [
     "compiled_cycle",
     "inputs_look_valid",
     "limit_command",
     "packed_cycle",
+    "packed_execute",
     "packed_values",
     "values_at",
 ]
@@ -493,6 +495,7 @@ _S0 = _C0 + len(KINEMATIC_BUFFERS)
 _P0 = _S0 + len(STATE)
 _R0 = _P0 + len(PLAN)
 _X0 = _R0 + len(PARAMETERS)
+_D0 = _X0 + len(COLLISION)
 
 
 @njit(cache=True)
@@ -584,6 +587,64 @@ def packed_cycle(q_port, xyzr, redun, has_redun, F, I, L, out):  # type: ignore[
         return False
     compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col)
     return True
+
+
+@njit(cache=True)
+def _unpack_lead(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
+    """The reference-continuity fields of a packed workspace (:data:`~.workspace.LEAD`)."""
+    d = _D0
+    return (
+        _f2(F, L, d), _f1(I, L, d + 1), _f1(I, L, d + 2), _f1(F, L, d + 3), _f1(F, L, d + 4),
+        _f1(F, L, d + 5),
+    )  # fmt: skip
+
+
+NOT_RUN = -1
+""":func:`packed_execute`: the quick input check failed, nothing was changed."""
+
+
+@njit(cache=True)
+def packed_execute(  # type: ignore[no-untyped-def]
+    q_port, xyzr, redun, has_redun, F, I, L, out, tracking, moving, epar, ring, target, estate,  # noqa: E741
+):  # fmt: skip
+    """The whole compiled part of ``RedundancySolutionCore.execute`` in one call: the quick
+    input check (lengths, ranges, rotations), the base of reference continuity
+    (:func:`.lead.follow_base`), :func:`compiled_cycle` from it, the command appended to the
+    recent ones (:func:`.lead.remember`) and, with ``tracking`` and unless the cycle was solved
+    from the latest command (its reported values are then the measured configuration's, which
+    Python computes), the escape monitor's stall detector (:func:`.escape.track` on the
+    monitor's ``moving``, ``epar``, ``ring``, ``target``, ``estate``).
+
+    ``out`` as in :func:`packed_cycle`. Returns :data:`NOT_RUN` (nothing changed: the caller
+    validates) or ``relation + 4 · found`` (relation: :data:`.lead.DIRECT`, ``FOLLOWING`` or
+    ``DEPARTED``; found: what :func:`.escape.track` returned, 0 when it did not run)."""
+    K, B, C, S, plan, par, Col = _unpack(F, I, L)
+    history, hstate, slots, slack, base, lead = _unpack_lead(F, I, L)
+    n_q = par[0][0].shape[0]
+    n_x = 12 * B[3].shape[0]
+    n_r = B[10].shape[0]
+    if q_port.shape[0] != n_q or xyzr.shape[0] != n_x or redun.shape[0] != n_r:
+        return NOT_RUN
+    if out.shape[0] != n_q + n_x + n_r + 2:
+        return NOT_RUN
+    relation = 0
+    solve_from = q_port
+    if lead[1] != 0.0:  # (writes only base)
+        relation = follow_base(q_port, history, hstate, slots, lead[0], slack, base)
+        if relation == FOLLOWING:
+            solve_from = base
+    if not inputs_look_valid(solve_from, xyzr, redun, B[3].shape[0], 1e-6, par[3][3], par[3][4]):
+        return NOT_RUN
+    outs = (
+        out[:n_q], out[n_q : n_q + n_x], out[n_q + n_x : n_q + n_x + n_r],
+        out[n_q + n_x + n_r :],
+    )  # fmt: skip
+    compiled_cycle(solve_from, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col)
+    remember(outs[0], history, hstate, slots)
+    found = 0
+    if tracking and relation != FOLLOWING:
+        found = track(xyzr, outs[1], outs[3], moving, epar, ring, target, estate)
+    return relation + 4 * found
 
 
 @njit(cache=True)

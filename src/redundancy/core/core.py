@@ -28,7 +28,7 @@ from ..model.ports import (
     validate_hg_matrix,
 )
 from . import service_forms
-from .compiled import packed_cycle, packed_values
+from .compiled import NOT_RUN, packed_cycle, packed_execute, packed_values
 from .config import CoreConfig
 from .escape import EscapeMonitor
 from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
@@ -45,7 +45,7 @@ from .types import (
     ReturnID,
     RightLeft,
 )
-from .workspace import COLLISION, PLAN_FIELDS, STATE_FIELDS, Workspace
+from .workspace import COLLISION, LEAD_FIELDS, PLAN_FIELDS, STATE_FIELDS, Workspace
 
 __all__ = ["CycleOutput", "RedundancySolutionCore"]
 
@@ -406,6 +406,11 @@ class RedundancySolutionCore(ReferenceCycle):
         self._layout_q_len = len(self._layout_q)
         self._layout_xyzr_len = len(self._layout_xyzr)
         self._no_redun = np.zeros(self.robot.n_redundant)
+        # the escape monitor's arrays when packed_execute does not track (the same types)
+        self._no_monitor = (
+            np.zeros(1, dtype=np.int64), np.zeros(6), np.zeros(2), np.zeros(1),
+            np.zeros(3, dtype=np.int64),
+        )  # fmt: skip
         arrays: dict[str, np.ndarray] = dict(
             zip((name for name, _ in COMPILED_TABLES), kin.compiled_tables(), strict=True)
         )
@@ -456,6 +461,10 @@ class RedundancySolutionCore(ReferenceCycle):
         arrays.update(zip(COLLISION, col_arrays, strict=True))
         for attr in col.BUFFERS:
             owners[f"col_{attr}"] = (col, attr)
+        for field, attr in LEAD_FIELDS:
+            arrays[field] = getattr(self, attr)
+            owners[field] = (self, attr)
+        arrays["lead_scalars"] = np.array([cfg.lead_match_tolerance, float(self._follow)])
         self._workspace = Workspace.pack(arrays)
         for field, (owner, attr) in owners.items():
             setattr(owner, attr, self._workspace.views[field])
@@ -517,6 +526,10 @@ class RedundancySolutionCore(ReferenceCycle):
     def execute(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any = None) -> CycleOutput:
         """One control cycle. Inputs in port units (mm, degree); ``redun_ref_in`` may be None.
         Never raises: bad inputs are rejected with ``error`` set and the last command kept."""
+        if self.implementation == "compiled":
+            fused = self._execute_fused(q_cur_in, xyzR_in, redun_ref_in)
+            if fused is not None:
+                return fused
         monitor = self._escape
         if monitor is None:
             out = self._execute(q_cur_in, xyzR_in, redun_ref_in)
@@ -532,6 +545,67 @@ class RedundancySolutionCore(ReferenceCycle):
         if escaping and out.error is None:
             out = replace(out, escaping=True)
         return out
+
+    def _execute_fused(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any) -> CycleOutput | None:
+        """:meth:`execute` of the compiled implementation in one kernel call
+        (:func:`.compiled.packed_execute`: input check, continuity base, cycle, the command
+        remembered, the stall detector), the same steps in the same order as the general path
+        below; None (nothing changed) when that path must run: an escape under way (its
+        monitor works around the cycle), inputs that are not plain float arrays of the right
+        lengths with finite stamps, or that the quick check refuses (then validated)."""
+        monitor = self._escape
+        if monitor is not None and monitor.escaping:
+            return None
+        arrays = self._fast_inputs(q_cur_in, xyzR_in, redun_ref_in)
+        if arrays is None:
+            return None
+        qa, xa, ra, has_redun = arrays
+        tracking = monitor is not None and monitor.tracking()
+        out = np.empty(self._out_len)
+        ws = self._workspace
+        try:
+            if tracking:
+                assert monitor is not None
+                code = packed_execute(
+                    qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, True, monitor.moving,
+                    monitor.par, monitor.ring, monitor.last_target, monitor.state,
+                )  # fmt: skip
+            else:
+                e = self._no_monitor
+                code = packed_execute(qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, False, *e)
+            if code == NOT_RUN:
+                return None
+            relation, found = code & 3, code >> 2
+            self._relation = relation
+            n_q, n_qx, _ = self._out_split
+            d, closest, _, active = self._col_result.tolist()
+            result = CycleOutput(
+                out[:n_q],
+                out[n_q:n_qx],
+                out[n_qx:-2],
+                out[-2:],
+                None,
+                d * 1e3,
+                self.collision.link_pairs[int(closest)] if closest >= 0 else None,
+                active > 0,
+            )
+            if relation == FOLLOWING:  # report the measured configuration's values
+                result = self._as_measured(result, self._base, qa)
+                self._last = result
+                if monitor is not None:
+                    monitor.after(xa, result)
+                return result
+            self._last_q_port = qa
+            self._values = None
+            self._last = result
+            if found:
+                assert monitor is not None
+                monitor.found(found, xa, result)
+            return result
+        except Exception as exc:  # a bug must not take the robot down: keep the last command
+            rejected = self._reject(f"internal error in the cycle: {type(exc).__name__}: {exc}")
+            self._remember(rejected)
+            return rejected
 
     @property
     def escaping(self) -> bool:

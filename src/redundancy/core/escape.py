@@ -364,22 +364,11 @@ class EscapeMonitor:
         """After a valid cycle: detect a stall (and start an escape), or, while escaping, hand
         over to the pose tasks once every moving hand is within the hand-over distance, or give
         up when q* is no nearer than a window ago."""
-        core = self.core
-        if core._plan is not self._plan:
-            self._plan = core._plan
-            self.moving[:] = (core._plan.arm_role == ARM_MOVING) & (core.mode == Mode.CP)
-            self._any_moving = bool(self.moving.any())
-            self.cancel()
-        if not self._any_moving:
+        if not self.tracking():
+            if self.escaping and self._any_moving:
+                self._while_escaping(self._array(xyzr_in), out)
             return
-        x = (
-            xyzr_in
-            if type(xyzr_in) is np.ndarray
-            else np.asarray(getattr(xyzr_in, "data", xyzr_in), dtype=float)
-        )
-        if self.escaping:
-            self._while_escaping(x, out)
-            return
+        x = self._array(xyzr_in)
         found = track(
             x,
             out.xyzR_out,
@@ -390,6 +379,29 @@ class EscapeMonitor:
             self.last_target,
             self.state,
         )
+        self.found(found, x, out)
+
+    @staticmethod
+    def _array(xyzr_in: Any) -> np.ndarray:
+        if type(xyzr_in) is np.ndarray:
+            return xyzr_in
+        return np.asarray(getattr(xyzr_in, "data", xyzr_in), dtype=float)
+
+    def tracking(self) -> bool:
+        """Whether the next :meth:`after` runs the stall detector :func:`track` (a moving hand,
+        not escaping), after taking up a new plan. The compiled cycle calls :func:`track` itself
+        when this is true (``core.compiled.packed_execute``) and then :meth:`found`."""
+        core = self.core
+        if core._plan is not self._plan:
+            self._plan = core._plan
+            self.moving[:] = (core._plan.arm_role == ARM_MOVING) & (core.mode == Mode.CP)
+            self._any_moving = bool(self.moving.any())
+            self.cancel()
+        return self._any_moving and not self.escaping
+
+    def found(self, found: int, x: np.ndarray, out: Any) -> None:
+        """What :func:`track` returned after the cycle ``out`` on the targets ``x``: start an
+        escape on a stall or a slow approach."""
         if found:
             # a slow approach is left only for a goal reached sooner than projected
             limit = float(self.par[5]) if found == SLOW else math.inf

@@ -30,6 +30,8 @@ __all__ = [
     "FIELDS",
     "KINEMATIC_BUFFERS",
     "KINEMATIC_TABLES",
+    "LEAD",
+    "LEAD_FIELDS",
     "PARAMETERS",
     "PLAN",
     "PLAN_FIELDS",
@@ -76,6 +78,14 @@ COLLISION = (
 """The self-collision tables and buffers (``col_`` + the attribute of
 :class:`~redundancy.kinematics.collision.CollisionKinematics`) and the core's collision
 parameters."""
+LEAD_FIELDS: tuple[tuple[str, str], ...] = (
+    ("lead_history", "_history"), ("lead_state", "_history_state"),
+    ("lead_slots", "_active_slots"), ("lead_slack", "_follow_slack"), ("lead_base", "_base"),
+)  # fmt: skip
+"""Reference continuity (:mod:`redundancy.core.lead`): the recent commands, their ring state, the
+active slots, the envelope's widening and the base solved from (field, attribute of the core)."""
+LEAD = (*(name for name, _ in LEAD_FIELDS), "lead_scalars")
+"""The fields of :data:`LEAD_FIELDS` and the parameters [match tolerance, follow (0/1)]."""
 FIELDS = (
     KINEMATIC_TABLES
     + KINEMATIC_BUFFERS
@@ -84,6 +94,7 @@ FIELDS = (
     + PLAN
     + PARAMETERS
     + COLLISION
+    + LEAD
 )
 """Every field, in the kernel's order (row ``k`` of the layout table is ``FIELDS[k]``)."""
 

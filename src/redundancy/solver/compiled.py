@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .eigen import extreme_eigenvalues
 
 __all__ = ["damped_pinv", "solve_step_compiled"]
 
@@ -60,12 +61,13 @@ def _damped_gram(
     J: np.ndarray, threshold: float, max_damping: float
 ) -> tuple[np.ndarray, float, float, bool]:
     """J Jᵀ + λ² I (λ² from σ_min as in :mod:`.damping`), σ_min/σ_max, σ_max, and whether J is
-    zero; σᵢ² are the eigenvalues of J Jᵀ."""
+    zero; σᵢ² are the eigenvalues of J Jᵀ (:mod:`.eigen`: ``np.linalg.eigvalsh``'s values
+    at a fraction of its cost)."""
     m, k = J.shape
     A = J @ J.T
-    w = np.linalg.eigvalsh(A)
-    sigma_max = math.sqrt(max(w[-1], 0.0))
-    sigma_min = math.sqrt(max(w[0], 0.0)) if k >= m else 0.0
+    w_min, w_max = extreme_eigenvalues(A)
+    sigma_max = math.sqrt(max(w_max, 0.0))
+    sigma_min = math.sqrt(max(w_min, 0.0)) if k >= m else 0.0
     lam = 0.0
     if sigma_min < threshold:
         ratio = sigma_min / threshold

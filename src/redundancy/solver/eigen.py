@@ -1,0 +1,147 @@
+"""The smallest and largest eigenvalue of a small symmetric matrix, compiled (numba).
+
+The damped least squares of :mod:`.compiled` needs σ_min² and σ_max² of a task Jacobian J, the
+extreme eigenvalues of its Gram matrix J Jᵀ (m × m, m ≤ a few dozen). ``np.linalg.eigvalsh``
+under numba goes through LAPACK's ``dsyevd`` with its workspace query, copies and checks: about
+13 µs for m = 14 on the project's machine, a fifth of a whole control cycle. Here the same
+textbook algorithm as LAPACK's ``dsterf`` path, without the overhead: Householder reduction to a
+tridiagonal matrix (backward stable: the eigenvalues of T are those of A + E, ‖E‖ = O(ε‖A‖)),
+then implicit QL iterations with Wilkinson shifts on T (``tqli`` of *Numerical Recipes*, no
+eigenvectors). The eigenvalues agree with LAPACK's to a few ε‖A‖ (tests/solver/test_eigen.py).
+About 2 µs for m = 14.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+
+__all__ = ["extreme_eigenvalues", "tridiagonal_eigenvalues"]
+
+EPS = 2.220446049250313e-16
+MAX_SWEEPS = 60  # QL iterations per eigenvalue (2–3 are typical); then the best estimate is kept
+
+
+@njit(cache=True)
+def tridiagonal_eigenvalues(d: np.ndarray, e: np.ndarray) -> None:
+    """The eigenvalues of the symmetric tridiagonal matrix with diagonal ``d`` (n) and
+    sub-diagonal ``e[1:]`` (``e[i]`` couples rows i − 1 and i; ``e[0]`` is unused), written
+    into ``d`` (unsorted); ``e`` is destroyed. Implicit QL with Wilkinson shifts."""
+    n = d.shape[0]
+    for i in range(1, n):
+        e[i - 1] = e[i]
+    if n > 0:
+        e[n - 1] = 0.0
+    for l in range(n):  # noqa: E741 - the classic name of the active block's top
+        sweeps = 0
+        while True:
+            m = l
+            while m < n - 1:
+                dd = abs(d[m]) + abs(d[m + 1])
+                if abs(e[m]) <= EPS * dd:
+                    break
+                m += 1
+            if m == l or sweeps >= MAX_SWEEPS:
+                break
+            sweeps += 1
+            g = (d[l + 1] - d[l]) / (2.0 * e[l])
+            r = math.sqrt(g * g + 1.0)
+            g = d[m] - d[l] + e[l] / (g + (r if g >= 0.0 else -r))
+            s = 1.0
+            c = 1.0
+            p = 0.0
+            i = m - 1
+            underflow = False
+            while i >= l:
+                f = s * e[i]
+                b = c * e[i]
+                r = math.sqrt(f * f + g * g)  # no hypot: its libm call costs more than the rest
+                e[i + 1] = r
+                if r == 0.0:  # recover from underflow: deflate and start again
+                    d[i + 1] -= p
+                    e[m] = 0.0
+                    underflow = True
+                    break
+                inv = 1.0 / r
+                s = f * inv
+                c = g * inv
+                g = d[i + 1] - p
+                r = (d[i] - g) * s + 2.0 * c * b
+                p = s * r
+                d[i + 1] = g + p
+                g = c * r - b
+                i -= 1
+            if underflow:
+                continue
+            d[l] -= p
+            e[l] = g
+            e[m] = 0.0
+
+
+@njit(cache=True)
+def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
+    """(smallest, largest) eigenvalue of the symmetric matrix ``A`` (m × m; only its lower
+    triangle is read; ``A`` is not changed); (0, 0) for m = 0."""
+    m = A.shape[0]
+    if m == 0:
+        return 0.0, 0.0
+    W = A.copy()
+    d = np.empty(m)
+    e = np.zeros(m)
+    v = np.empty(m)
+    p = np.empty(m)
+    for k in range(m - 2):  # Householder: zero column k below its sub-diagonal
+        scale = 0.0
+        for i in range(k + 1, m):
+            scale += W[i, k] * W[i, k]
+        alpha = math.sqrt(scale)
+        if alpha == 0.0:
+            e[k + 1] = 0.0
+            continue
+        if W[k + 1, k] > 0.0:
+            alpha = -alpha
+        vv = 0.0
+        for i in range(k + 1, m):
+            v[i] = W[i, k]
+        v[k + 1] -= alpha
+        for i in range(k + 1, m):
+            vv += v[i] * v[i]
+        e[k + 1] = alpha
+        if vv == 0.0:
+            continue
+        beta = 2.0 / vv
+        # p = β A₂₂ v (A₂₂ symmetric: from its lower triangle), then q = p − (β vᵀp / 2) v
+        for i in range(k + 1, m):
+            s = 0.0
+            for j in range(k + 1, i + 1):
+                s += W[i, j] * v[j]
+            for j in range(i + 1, m):
+                s += W[j, i] * v[j]
+            p[i] = beta * s
+        vp = 0.0
+        for i in range(k + 1, m):
+            vp += v[i] * p[i]
+        half = 0.5 * beta * vp
+        for i in range(k + 1, m):
+            p[i] -= half * v[i]
+        for i in range(k + 1, m):  # A₂₂ −= v qᵀ + q vᵀ (lower triangle)
+            vi, qi = v[i], p[i]
+            for j in range(k + 1, i + 1):
+                W[i, j] -= vi * p[j] + qi * v[j]
+    for i in range(m):
+        d[i] = W[i, i]
+    if m >= 2:
+        e[m - 1] = W[m - 1, m - 2]
+    tridiagonal_eigenvalues(d, e)
+    lo = d[0]
+    hi = d[0]
+    for i in range(1, m):
+        if d[i] < lo:
+            lo = d[i]
+        if d[i] > hi:
+            hi = d[i]
+    return lo, hi

@@ -1,0 +1,46 @@
+"""The compiled extreme eigenvalues (solver/eigen.py) against LAPACK's (``np.linalg.eigvalsh``)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from redundancy.solver.eigen import extreme_eigenvalues
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_gram_matrices_of_every_shape_agree_with_lapack(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    for trial in range(300):
+        m, k = (int(v) for v in rng.integers(1, 30, size=2))
+        J = rng.standard_normal((m, k)) * 10.0 ** rng.uniform(-3, 1)
+        if trial % 3 == 0 and m > 1:
+            J[0] = J[1]  # rank-deficient: a zero eigenvalue
+        A = J @ J.T
+        w = np.linalg.eigvalsh(A)
+        low, high = extreme_eigenvalues(A)
+        scale = max(float(np.abs(w).max()), 1e-300)
+        assert abs(low - w[0]) <= 1e-13 * scale, (m, k, low, w[0])
+        assert abs(high - w[-1]) <= 1e-13 * scale, (m, k, high, w[-1])
+
+
+def test_special_matrices() -> None:
+    assert extreme_eigenvalues(np.zeros((0, 0))) == (0.0, 0.0)
+    assert extreme_eigenvalues(np.array([[2.5]])) == (2.5, 2.5)
+    assert extreme_eigenvalues(np.zeros((5, 5))) == (0.0, 0.0)
+    low, high = extreme_eigenvalues(np.diag([3.0, -1.0, 7.0, 0.5]))
+    assert (low, high) == (-1.0, 7.0)
+    A = np.array([[2.0, 1.0], [1.0, 2.0]])
+    assert extreme_eigenvalues(A) == pytest.approx((1.0, 3.0), abs=1e-15)
+    B = np.ones((6, 6))  # rank one: 0 (five times) and 6
+    low, high = extreme_eigenvalues(B)
+    assert abs(low) < 1e-14 and high == pytest.approx(6.0, abs=1e-14)
+
+
+def test_the_input_is_left_unchanged() -> None:
+    rng = np.random.default_rng(7)
+    J = rng.standard_normal((9, 12))
+    A = J @ J.T
+    before = A.copy()
+    extreme_eigenvalues(A)
+    np.testing.assert_array_equal(A, before)
