@@ -50,6 +50,17 @@ from .workspace import COLLISION, LEAD_FIELDS, PLAN_FIELDS, STATE_FIELDS, Worksp
 __all__ = ["CycleOutput", "RedundancySolutionCore"]
 
 UNBOUNDED = 20 * math.pi  # rad: the default range of an axis the model leaves unbounded
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _port_array(value: Any) -> np.ndarray:
+    """A port value (an array, a sequence, or an object with ``data`` and a time stamp ``tm``)
+    as a float array; ValueError for a non-finite stamp."""
+    if type(value) is np.ndarray:
+        return np.asarray(value, dtype=float)
+    if not math.isfinite(getattr(value, "tm", 0.0)):
+        raise ValueError("non-finite time stamp")
+    return np.asarray(getattr(value, "data", value), dtype=float)
 
 
 class RedundancySolutionCore(ReferenceCycle):
@@ -406,6 +417,9 @@ class RedundancySolutionCore(ReferenceCycle):
         self._layout_q_len = len(self._layout_q)
         self._layout_xyzr_len = len(self._layout_xyzr)
         self._no_redun = np.zeros(self.robot.n_redundant)
+        self._shape_q = (self._layout_q_len,)
+        self._shape_xyzr = (self._layout_xyzr_len,)
+        self._shape_redun = (self.robot.n_redundant,)
         # the escape monitor's arrays when packed_execute does not track (the same types)
         self._no_monitor = (
             np.zeros(1, dtype=np.int64), np.zeros(6), np.zeros(2), np.zeros(1),
@@ -579,12 +593,11 @@ class RedundancySolutionCore(ReferenceCycle):
             self._relation = relation
             n_q, n_qx, _ = self._out_split
             d, closest, _, active = self._col_result.tolist()
-            result = CycleOutput(
+            result = CycleOutput.of_cycle(
                 out[:n_q],
                 out[n_q:n_qx],
                 out[n_qx:-2],
                 out[-2:],
-                None,
                 d * 1e3,
                 self.collision.link_pairs[int(closest)] if closest >= 0 else None,
                 active > 0,
@@ -752,25 +765,32 @@ class RedundancySolutionCore(ReferenceCycle):
     def _fast_inputs(
         self, q: Any, xyzr: Any, redun: Any
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool] | None:
-        """The inputs as float arrays of the right lengths with finite stamps, else None."""
+        """The inputs as contiguous float arrays of the right lengths with finite stamps, else
+        None (a NumPy float array is used as it is)."""
         try:
-            for value in (q, xyzr, redun):
-                if not math.isfinite(getattr(value, "tm", 0.0)):
-                    return None
-            qa = np.asarray(getattr(q, "data", q), dtype=float)
-            xa = np.asarray(getattr(xyzr, "data", xyzr), dtype=float)
+            qa = q if type(q) is np.ndarray and q.dtype is _FLOAT64 else _port_array(q)
+            xa = xyzr if type(xyzr) is np.ndarray and xyzr.dtype is _FLOAT64 else _port_array(xyzr)
             has_redun = redun is not None
             ra = (
-                np.asarray(getattr(redun, "data", redun), dtype=float)
+                (
+                    redun
+                    if type(redun) is np.ndarray and redun.dtype is _FLOAT64
+                    else _port_array(redun)
+                )
                 if has_redun
                 else self._no_redun
             )
         except (TypeError, ValueError):
             return None
-        if qa.shape != (self._layout_q_len,) or xa.shape != (self._layout_xyzr_len,):
+        if (
+            qa.shape != self._shape_q
+            or xa.shape != self._shape_xyzr
+            or ra.shape != self._shape_redun
+        ):
             return None
-        if ra.shape != (self._out_split[2],):
-            return None
+        if not (qa.flags.c_contiguous and xa.flags.c_contiguous and ra.flags.c_contiguous):
+            # the kernels are compiled for contiguous arrays (a strided one: a new compilation)
+            qa, xa, ra = (np.ascontiguousarray(a) for a in (qa, xa, ra))
         return qa, xa, ra, has_redun
 
     def _compiled_cycle(

@@ -31,3 +31,30 @@ class CycleOutput:
     closest_pair: tuple[str, str] | None = None
     collision_limited: bool = False
     escaping: bool = False  # the cycle moved toward an IK configuration out of a stall (§7.7)
+
+    @classmethod
+    def of_cycle(
+        cls,
+        q_ref_out: np.ndarray,
+        xyzR_out: np.ndarray,
+        redun_cur_out: np.ndarray,
+        status_out: np.ndarray,
+        min_distance_mm: float,
+        closest_pair: tuple[str, str] | None,
+        collision_limited: bool,
+    ) -> CycleOutput:
+        """A valid cycle's output (no error, not escaping), built without the frozen
+        dataclass's per-field ``object.__setattr__`` (the compiled cycle's fast path)."""
+        out = object.__new__(cls)
+        out.__dict__.update(
+            q_ref_out=q_ref_out,
+            xyzR_out=xyzR_out,
+            redun_cur_out=redun_cur_out,
+            status_out=status_out,
+            error=None,
+            min_distance_mm=min_distance_mm,
+            closest_pair=closest_pair,
+            collision_limited=collision_limited,
+            escaping=False,
+        )
+        return out

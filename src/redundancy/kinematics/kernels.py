@@ -140,6 +140,15 @@ def _spatial_active(
 
 
 @njit(cache=True)
+def _mul44(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> None:
+    """``out = A @ B`` for 4 × 4 matrices, in loops (a BLAS call costs more at this size)."""
+    for i in range(4):
+        a0, a1, a2, a3 = A[i, 0], A[i, 1], A[i, 2], A[i, 3]
+        for j in range(4):
+            out[i, j] = a0 * B[0, j] + a1 * B[1, j] + a2 * B[2, j] + a3 * B[3, j]
+
+
+@njit(cache=True)
 def _point_linear(J6: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Linear-velocity Jacobian of point ``p`` of the body: v + ω × p per column."""
     for k in range(J6.shape[1]):
@@ -192,7 +201,8 @@ def assemble(
     """
     n = J6.shape[1]
     # trunk: downward direction and its differential dg = ω × g
-    trunk = P[0] @ trunk_local
+    trunk = np.empty((4, 4))
+    _mul44(P[0], trunk_local, trunk)
     g = np.zeros(3)
     for i in range(3):
         g[i] = trunk[i, 0] * down[0] + trunk[i, 1] * down[1] + trunk[i, 2] * down[2]
@@ -224,8 +234,10 @@ def assemble(
         if defined:
             psi[a] = value
         # control point = hand frame ∘ offset
-        pose = P[base + 3] @ hand_local[a] @ offset[a]
-        cp_pose[a] = pose
+        hand = np.empty((4, 4))
+        _mul44(P[base + 3], hand_local[a], hand)
+        pose = cp_pose[a]
+        _mul44(hand, offset[a], pose)
         _spatial_active(J, src, vidx, coef, support[base + 3], J6)
         p = pose[:3, 3].copy()
         _point_linear(J6, p, cp_jac[a, :3])

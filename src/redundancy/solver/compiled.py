@@ -64,7 +64,14 @@ def _damped_gram(
     zero; σᵢ² are the eigenvalues of J Jᵀ (:mod:`.eigen`: ``np.linalg.eigvalsh``'s values
     at a fraction of its cost)."""
     m, k = J.shape
-    A = J @ J.T
+    A = np.empty((m, m))
+    for i in range(m):  # J Jᵀ in loops: a BLAS call costs more at these sizes
+        for j in range(i + 1):
+            v = 0.0
+            for c in range(k):
+                v += J[i, c] * J[j, c]
+            A[i, j] = v
+            A[j, i] = v
     w_min, w_max = extreme_eigenvalues(A)
     sigma_max = math.sqrt(max(w_max, 0.0))
     sigma_min = math.sqrt(max(w_min, 0.0)) if k >= m else 0.0
