@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from redundancy.solver.eigen import extreme_eigenvalues
+from redundancy.solver.eigen import extreme_eigenvalues, lowest_eigenvalue
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -16,6 +16,10 @@ def test_gram_matrices_of_every_shape_agree_with_lapack(seed: int) -> None:
         J = rng.standard_normal((m, k)) * 10.0 ** rng.uniform(-3, 1)
         if trial % 3 == 0 and m > 1:
             J[0] = J[1]  # rank-deficient: a zero eigenvalue
+        if trial % 5 == 0 and m > 2:
+            J[2] = J[1] * (1 + 1e-9)  # two nearly equal rows: a near-zero eigenvalue
+        if trial % 11 == 0:  # two equal blocks: every eigenvalue double (Laguerre → QL)
+            J = np.kron(np.eye(2), rng.standard_normal((max(m // 2, 1), k)))
         A = J @ J.T
         w = np.linalg.eigvalsh(A)
         low, high = extreme_eigenvalues(A)
@@ -35,6 +39,24 @@ def test_special_matrices() -> None:
     B = np.ones((6, 6))  # rank one: 0 (five times) and 6
     low, high = extreme_eigenvalues(B)
     assert abs(low) < 1e-14 and high == pytest.approx(6.0, abs=1e-14)
+
+
+def test_laguerre_from_the_gershgorin_bound_reaches_the_extremes() -> None:
+    rng = np.random.default_rng(11)
+    n = 12
+    d = rng.standard_normal(n)
+    e = rng.standard_normal(n)
+    e[0] = 0.0
+    T = np.diag(d) + np.diag(e[1:], -1) + np.diag(e[1:], 1)
+    w = np.linalg.eigvalsh(T)
+    radius = np.abs(e) + np.abs(np.r_[e[1:], 0.0])
+    lo, hi = float(np.min(d - radius)), float(np.max(d + radius))
+    scale = max(abs(lo), abs(hi))
+    low, ok_low = lowest_eigenvalue(d, e * e, 1.0, lo, scale)
+    high, ok_high = lowest_eigenvalue(d, e * e, -1.0, -hi, scale)
+    assert ok_low and ok_high
+    assert low == pytest.approx(w[0], abs=1e-13 * scale)
+    assert -high == pytest.approx(w[-1], abs=1e-13 * scale)
 
 
 def test_the_input_is_left_unchanged() -> None:

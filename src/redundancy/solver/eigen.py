@@ -3,12 +3,20 @@
 The damped least squares of :mod:`.compiled` needs σ_min² and σ_max² of a task Jacobian J, the
 extreme eigenvalues of its Gram matrix J Jᵀ (m × m, m ≤ a few dozen). ``np.linalg.eigvalsh``
 under numba goes through LAPACK's ``dsyevd`` with its workspace query, copies and checks: about
-13 µs for m = 14 on the project's machine, a fifth of a whole control cycle. Here the same
-textbook algorithm as LAPACK's ``dsterf`` path, without the overhead: Householder reduction to a
-tridiagonal matrix (backward stable: the eigenvalues of T are those of A + E, ‖E‖ = O(ε‖A‖)),
-then implicit QL iterations with Wilkinson shifts on T (``tqli`` of *Numerical Recipes*, no
-eigenvectors). The eigenvalues agree with LAPACK's to a few ε‖A‖ (tests/solver/test_eigen.py).
-About 2 µs for m = 14.
+13 µs for m = 14 on the project's machine, a fifth of a whole control cycle, and it computes
+every eigenvalue. Here:
+
+1. Householder reduction to a symmetric tridiagonal T (backward stable: the eigenvalues of T
+   are those of A + E, ‖E‖ = O(ε‖A‖), as in LAPACK's ``dsytrd``);
+2. each extreme eigenvalue of T by Laguerre's iteration on det(T − xI) from its Gershgorin
+   bound: left of every eigenvalue the LDLᵀ pivots of T − xI are positive and give p'/p and
+   p''/p by a three-term recurrence; Laguerre's step then never passes the smallest eigenvalue
+   and converges cubically (5–7 steps from the bound), O(m) each;
+3. should an iteration not converge (near-multiple extreme eigenvalues make it linear), every
+   eigenvalue of T by implicit QL with Wilkinson shifts (``tqli`` of *Numerical Recipes*).
+
+The eigenvalues agree with LAPACK's to a few ε‖A‖ (tests/solver/test_eigen.py); about 2.5 µs
+for m = 12 (LAPACK: 13 µs).
 """
 
 from __future__ import annotations
@@ -20,10 +28,54 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 
-__all__ = ["extreme_eigenvalues", "tridiagonal_eigenvalues"]
+__all__ = ["extreme_eigenvalues", "lowest_eigenvalue", "tridiagonal_eigenvalues"]
 
 EPS = 2.220446049250313e-16
 MAX_SWEEPS = 60  # QL iterations per eigenvalue (2–3 are typical); then the best estimate is kept
+MAX_LAGUERRE = 40  # Laguerre steps per extreme eigenvalue (5–7 are typical); then QL
+
+
+@njit(cache=True)
+def lowest_eigenvalue(
+    d: np.ndarray, e2: np.ndarray, sign: float, x: float, scale: float
+) -> tuple[float, bool]:
+    """The smallest eigenvalue of the symmetric tridiagonal matrix with diagonal ``sign · d``
+    and squared sub-diagonal ``e2[1:]`` (``e2[i]`` couples rows i − 1 and i), by Laguerre's
+    iteration from ``x`` ≤ that eigenvalue (a Gershgorin bound); ``scale`` ≥ ‖T‖. Returns the
+    eigenvalue and whether the iteration converged (steps below 4 ε · scale, or a pivot no
+    longer positive: x is the eigenvalue to rounding)."""
+    n = d.shape[0]
+    tol = 4.0 * EPS * scale
+    for _ in range(MAX_LAGUERRE):
+        # pivots p_i of T − xI and their first two derivatives in x
+        p = sign * d[0] - x
+        if not p > 0.0:
+            return x, True
+        dp = -1.0
+        dpp = 0.0
+        inv = 1.0 / p
+        g = dp * inv  # p'/p of det(T − xI) = Σ 1/(x − λ_i) < 0
+        h = dp * dp * inv * inv  # −(p'/p)' = Σ 1/(x − λ_i)²
+        for i in range(1, n):
+            t = e2[i] * inv
+            p_next = sign * d[i] - x - t
+            if not p_next > 0.0:
+                return x, True
+            dp_next = -1.0 + t * dp * inv
+            dpp = t * (dpp * inv - 2.0 * dp * dp * inv * inv)
+            p, dp = p_next, dp_next
+            inv = 1.0 / p
+            g += dp * inv
+            h += (dp * dp - dpp * p) * inv * inv
+        root = math.sqrt(max((n - 1) * (n * h - g * g), 0.0))
+        den = g - root
+        if den == 0.0:
+            return x, True
+        step = -n / den
+        x += step
+        if step <= tol:
+            return x, True
+    return x, False
 
 
 @njit(cache=True)
@@ -136,6 +188,20 @@ def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
         d[i] = W[i, i]
     if m >= 2:
         e[m - 1] = W[m - 1, m - 2]
+    # Gershgorin bounds of T, then Laguerre from each
+    e2 = np.empty(m)
+    lo = np.inf
+    hi = -np.inf
+    for i in range(m):
+        e2[i] = e[i] * e[i] if i > 0 else 0.0
+        radius = (abs(e[i]) if i > 0 else 0.0) + (abs(e[i + 1]) if i + 1 < m else 0.0)
+        lo = min(lo, d[i] - radius)
+        hi = max(hi, d[i] + radius)
+    scale = max(abs(lo), abs(hi))
+    low, ok_low = lowest_eigenvalue(d, e2, 1.0, lo, scale)
+    high, ok_high = lowest_eigenvalue(d, e2, -1.0, -hi, scale)
+    if ok_low and ok_high:
+        return low, -high
     tridiagonal_eigenvalues(d, e)
     lo = d[0]
     hi = d[0]
