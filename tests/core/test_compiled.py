@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import redundancy as rd
+from redundancy.rtc import TimedDoubleSeq
 
 from .loop import DT, comfortable_pose, displaced
 
@@ -131,3 +132,27 @@ def test_compiled_rejects_like_the_reference() -> None:
         out = core.execute(q, bad_xyzr)
         assert out.error is not None and "xyzR_in" in out.error and "orthonormal" in out.error
         np.testing.assert_array_equal(out.q_ref_out, good.q_ref_out)
+
+
+def test_strided_list_and_stamped_inputs_give_the_same_cycle() -> None:
+    """The one-call fast path takes contiguous float arrays as they are; a strided array, a
+    list or a stamped value are converted, and every form commands the same."""
+    cores = [rd.RedundancySolutionCore(period=DT) for _ in range(3)]
+    q = comfortable_pose(cores[0])
+    xyzr = np.asarray(cores[0].execute(q, IDENTITY24).xyzR_out).copy()
+    for c in cores[1:]:
+        c.execute(q, IDENTITY24)
+    xyzr[:3] += [20.0, -10.0, 5.0]
+    strided = np.empty((len(q), 2))
+    strided[:, 0] = q
+    outs = [
+        cores[0].execute(np.asarray(q, dtype=float), xyzr),
+        cores[1].execute(strided[:, 0], list(xyzr)),
+        cores[2].execute(TimedDoubleSeq(0.0, q), TimedDoubleSeq(0.0, xyzr)),
+    ]
+    for out in outs:
+        assert out.error is None
+        np.testing.assert_array_equal(out.q_ref_out, outs[0].q_ref_out)
+        np.testing.assert_array_equal(out.xyzR_out, outs[0].xyzR_out)
+    bad = cores[0].execute(TimedDoubleSeq(float("nan"), q), xyzr)
+    assert bad.error is not None  # a non-finite stamp is refused, the last command kept

@@ -570,7 +570,10 @@ class RedundancySolutionCore(ReferenceCycle):
         monitor = self._escape
         if monitor is not None and monitor.escaping:
             return None
-        arrays = self._fast_inputs(q_cur_in, xyzR_in, redun_ref_in)
+        try:
+            arrays = self._fast_inputs(q_cur_in, xyzR_in, redun_ref_in)
+        except Exception:  # an odd input object: the general path reports it
+            return None
         if arrays is None:
             return None
         qa, xa, ra, has_redun = arrays
