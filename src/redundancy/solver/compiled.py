@@ -21,7 +21,8 @@ __all__ = ["damped_pinv", "solve_step_compiled"]
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # as in .step
 DUAL_TOL = 1e-15  # as in .step
-TWIN_COSINE = 0.999  # as in .step
+REPAIR_RHO = 1e-8  # as in .step
+REPAIR_REG = 1e-9  # as in .step
 
 
 @njit(cache=True)
@@ -137,9 +138,9 @@ def _two_level(
 
 
 @njit(cache=True)
-def level0_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
-    """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ, H = J₀J₀ᵀ + μI (see :func:`.step.level0_multipliers`:
-    the same exact active set, in the same order)."""
+def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
+    """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (see :func:`.step.dual_multipliers`: the same exact
+    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI)."""
     m = e0.shape[0]
     lam = _cholesky_solve(H, e0.reshape((m, 1))).reshape(m)
     positive = True
@@ -200,34 +201,37 @@ def level0_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def twins_dropped(
-    J0: np.ndarray, e0: np.ndarray, second: np.ndarray, binding: np.ndarray
+def repaired(
+    y: np.ndarray,
+    J0: np.ndarray,
+    reached: np.ndarray,
+    J1: np.ndarray,
+    thr: float,
+    lmax: float,
 ) -> np.ndarray:
-    """Level 0b's rows without near-duplicates (see :func:`.step.twins_dropped`)."""
-    m = second.shape[0]
-    norm = np.empty(m)
-    demand = np.empty(m)
-    for i in range(m):
-        norm[i] = np.sqrt(np.dot(J0[i], J0[i]))
-        demand[i] = e0[i] / max(norm[i], 1e-300)
-    kept = binding.copy()
-    out = np.zeros(m, dtype=np.bool_)
-    done = ~second
-    for _ in range(m):
-        r = -1
-        for c in range(m):
-            if not done[c] and (r < 0 or demand[c] > demand[r]):
-                r = c
-        if r < 0:
-            break
-        done[r] = True
-        twin = False
-        for j in range(m):
-            if kept[j] and abs(np.dot(J0[r], J0[j])) > TWIN_COSINE * norm[r] * norm[j]:
-                twin = True
-        if not twin:
-            out[r] = True
-            kept[r] = True
+    """y with J₀ y ≥ ``reached``: the smallest correction kept out of level 1 where a way
+    exists (see :func:`.step.repaired`)."""
+    m0 = J0.shape[0]
+    g = reached - J0 @ y
+    worst = -np.inf
+    for i in range(m0):
+        worst = max(worst, g[i])
+    if not worst > LIMIT_TOL:
+        return y
+    D = J0.T.copy()
+    m1 = J1.shape[0]
+    if m1 > 0:
+        G, _, _, _ = _damped_gram(J1, thr, lmax)  # J₁J₁ᵀ + λ²I
+        for i in range(m1):
+            G[i, i] += REPAIR_RHO
+        D = D - J1.T @ _cholesky_solve(G, J1 @ D)
+    H = J0 @ D
+    top = 1e-300
+    for i in range(m0):
+        top = max(top, H[i, i])
+    for i in range(m0):
+        H[i, i] += REPAIR_REG * top
+    out: np.ndarray = y + D @ dual_multipliers(H, g)
     return out
 
 
@@ -249,8 +253,9 @@ def _three_level(
     held as equalities."""
     m0, k = J0.shape
     H, full_condition, _, _ = _damped_gram(J0, thr, lmax)
-    lam = level0_multipliers(H, e0)
+    lam = dual_multipliers(H, e0)
     y = lam @ J0
+    alone = np.minimum(e0, J0 @ y)  # what level 0 alone reached (see .step)
     binding = np.zeros(m0, dtype=np.bool_)
     second = np.zeros(m0, dtype=np.bool_)
     for i in range(m0):
@@ -303,6 +308,10 @@ def _three_level(
             y = y + N @ (Pb @ (eb - Jb @ y))
             N = N @ (np.eye(k) - Pb @ A)
     N0 = N.copy()
+    reached = np.minimum(e0, J0 @ y)  # level 0b's compromise, inside the margin at least alone
+    for i in range(m0):
+        if e0[i] > 0.0:
+            reached[i] = max(reached[i], alone[i])
     if J1.shape[0] > 0:
         A = J1 @ N
         P1, c1, _ = damped_pinv(A, thr, lmax)
@@ -316,6 +325,7 @@ def _three_level(
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
+    y = repaired(y, J0, reached, J1, thr, lmax)
     return y, condition, N0, held
 
 
