@@ -120,14 +120,21 @@ def _solve(
         y = np.zeros(k)
         N = np.eye(k)
     if J2.shape[0]:
-        J2N = J2 @ N
-        inv2 = damped_inverse(J2N, damping)
-        y = y + N @ (inv2.pinv @ (e2 - J2 @ y))
-        # a level-2 task with nothing left of it in the null space of level 1 is singular
-        projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
-        vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
-        condition = min(condition, 0.0 if vanished else inv2.condition)
+        y, c2 = _task_level(y, N, J2, e2, damping)
+        condition = min(condition, c2)
     return y, condition
+
+
+def _task_level(
+    y: np.ndarray, N: np.ndarray, J2: np.ndarray, e2: np.ndarray, damping: Damping
+) -> tuple[np.ndarray, float]:
+    """The last level (the tasks) in the null space N of the levels above: y + N (J₂N)^#
+    (e₂ − J₂y) and its condition, 0 when nothing of J₂ is left in N (a singular task)."""
+    inv2 = damped_inverse(J2 @ N, damping)
+    y = y + N @ (inv2.pinv @ (e2 - J2 @ y))
+    projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
+    vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
+    return y, 0.0 if vanished else inv2.condition
 
 
 def level0_multipliers(J0: np.ndarray, e0: np.ndarray, mu: float) -> np.ndarray:
@@ -235,12 +242,8 @@ def _solve_three(
         y, N, c1 = _level(y, N, J1, e1, damping)
         condition = min(condition, c1)
     if J2.shape[0]:
-        A = J2 @ N
-        inv2 = damped_inverse(A, damping)
-        y = y + N @ (inv2.pinv @ (e2 - J2 @ y))
-        projected = float(inv2.sigma[0]) if inv2.sigma.size else 0.0
-        vanished = projected <= NULL_SPACE_EPS * float(np.linalg.norm(J2))
-        condition = min(condition, 0.0 if vanished else inv2.condition)
+        y, c2 = _task_level(y, N, J2, e2, damping)
+        condition = min(condition, c2)
     y = repaired(y, J0, reached, J1, damping)
     return y, condition, N0, binding | pinned
 
