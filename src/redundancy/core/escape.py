@@ -90,7 +90,9 @@ DRIVE_ALIGN = math.cos(math.radians(20.0))
 """The base drives only while within 20° of the heading it turns to (:func:`drive_goal`)."""
 
 
+@njit(cache=True)
 def _wrap(angle: float) -> float:
+    """``angle`` [rad] wrapped into [−π, π)."""
     return angle - 2.0 * math.pi * math.floor(angle / (2.0 * math.pi) + 0.5)
 
 
@@ -104,7 +106,8 @@ def _drive_plain(
     position is more than 2 ``turn`` [m] away, gθ within ``turn``, a smooth blend between;
     the forward distance is scaled by ((cos φ − c)/(1 − c))² (0 when negative), φ the heading
     still to turn, c = :data:`DRIVE_ALIGN`: no driving across the direction of travel, which
-    would turn it away. Plain arithmetic: the compiled copy (:func:`_drive`) computes the same."""
+    would turn it away. Plain arithmetic, compiled as it is for the compiled cycle
+    (:func:`_drive`)."""
     dx, dy = gx - x, gy - y
     forward = math.cos(theta) * dx + math.sin(theta) * dy
     heading = gtheta
@@ -127,27 +130,8 @@ def drive_goal(
     return _drive_plain(x, y, theta, gx, gy, gtheta, DRIVE_TURN)
 
 
-_wrap_compiled = njit(cache=True)(_wrap)
-
-
-@njit(cache=True)
-def _drive(
-    x: float, y: float, theta: float, gx: float, gy: float, gtheta: float, turn: float
-) -> tuple[float, float]:
-    """:func:`_drive_plain`, compiled."""
-    dx, dy = gx - x, gy - y
-    forward = math.cos(theta) * dx + math.sin(theta) * dy
-    heading = gtheta
-    dist = math.sqrt(dx * dx + dy * dy)
-    if dist > turn:
-        travel = math.atan2(dy, dx)
-        if forward < 0.0:
-            travel += math.pi
-        t = min(1.0, (dist - turn) / turn)
-        heading = gtheta + t * t * (3.0 - 2.0 * t) * _wrap_compiled(travel - gtheta)
-    turn_now = _wrap_compiled(heading - theta)
-    align = max(0.0, (math.cos(turn_now) - DRIVE_ALIGN) / (1.0 - DRIVE_ALIGN))
-    return forward * align * align, theta + turn_now
+_drive = njit(cache=True)(_drive_plain)
+"""`_drive_plain`, compiled (the one the compiled cycle inlines)."""
 
 
 @njit(cache=True)
