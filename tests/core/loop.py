@@ -140,3 +140,15 @@ def slots_of(core: rd.RedundancySolutionCore, *names: str) -> list[int]:
 def vehicle_and_waist(core: rd.RedundancySolutionCore) -> list[int]:
     r = core.robot
     return [s.index for s in r.slots if s.kind.is_vehicle or s.kind == SlotKind.WAIST]
+
+
+def dual_lockstep(
+    robot: rd.RobotDescription,
+) -> tuple[rd.RedundancySolutionCore, rd.RedundancySolutionCore, ClosedLoop]:
+    """Mode 0 DUAL from ``robot``'s home: a reference core in a :class:`ClosedLoop` (limits and
+    velocities checked every cycle) and a compiled core to run beside it on the same inputs."""
+    ref = rd.RedundancySolutionCore(robot=robot, implementation="reference")
+    fast = rd.RedundancySolutionCore(robot=robot)
+    for core in (ref, fast):
+        core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
+    return ref, fast, ClosedLoop(ref, robot.home_port())

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 import redundancy as rd
 from redundancy.rtc import TimedDoubleSeq
 
+from ..robots import ALL_ROBOTS, robot_named
 from .loop import DT, comfortable_pose, displaced
 
 RIGHT, LEFT, DUAL = rd.RightLeft.RIGHT, rd.RightLeft.LEFT, rd.RightLeft.DUAL
@@ -134,14 +135,19 @@ def test_compiled_rejects_like_the_reference() -> None:
         np.testing.assert_array_equal(out.q_ref_out, good.q_ref_out)
 
 
-def test_strided_list_and_stamped_inputs_give_the_same_cycle() -> None:
+@pytest.mark.parametrize("name", ALL_ROBOTS)
+def test_strided_list_and_stamped_inputs_give_the_same_cycle(name: str) -> None:
     """The one-call fast path takes contiguous float arrays as they are; a strided array, a
-    list or a stamped value are converted, and every form commands the same."""
-    cores = [rd.RedundancySolutionCore(period=DT) for _ in range(3)]
-    q = comfortable_pose(cores[0])
-    xyzr = np.asarray(cores[0].execute(q, IDENTITY24).xyzR_out).copy()
-    for c in cores[1:]:
-        c.execute(q, IDENTITY24)
+    list or a stamped value are converted, and every form commands the same (every robot: the
+    port lengths are the robot's)."""
+    robot = robot_named(name)
+    cores = [rd.RedundancySolutionCore(robot=robot, period=DT) for _ in range(3)]
+    q = robot.home_port()
+    values = cores[0].current_values(q)
+    assert values is not None
+    xyzr = np.asarray(values[0], dtype=float).copy()
+    for c in cores:
+        c.execute(q, xyzr)
     xyzr[:3] += [20.0, -10.0, 5.0]
     strided = np.empty((len(q), 2))
     strided[:, 0] = q

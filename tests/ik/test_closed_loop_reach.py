@@ -3,6 +3,8 @@ benchmark), and the joint-limit avoidance in the null space."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -147,25 +149,28 @@ def test_a_new_target_cancels_the_escape() -> None:
     assert out.escaping is False and not core.escaping  # cancelled before the cycle
 
 
+def _lockstep_pair(name: str, index: int) -> tuple[Any, np.ndarray, Any, Any, Any]:
+    """Target ``index`` of seed 0 for robot ``name`` and, in mode 0 DUAL from home, a reference
+    core driven by a closed loop and a compiled core to run beside it: (robot, target, ref,
+    fast, loop)."""
+    from redundancy.ik import random_targets
+
+    from ..core.loop import dual_lockstep
+
+    robot = rd.load_robot(name)
+    _, poses = random_targets(robot, index + 1, seed=0)
+    return (robot, poses[index], *dual_lockstep(robot))
+
+
 def test_a_differential_base_escapes_by_turning_and_driving_in_lockstep() -> None:
     """TIAGo++ (no sideways steps), the default configuration (self-collision avoidance on):
     a target whose escape needs the base to move across its heading (it stalled before the
     turn-drive-turn attraction); reference (limits and velocities checked every cycle) and
     compiled agree, the q* taken is clear of self-collision, and the target is reached."""
-    from redundancy.ik import random_targets
     from redundancy.kinematics import Kinematics
     from redundancy.kinematics.collision import CollisionKinematics
 
-    from ..core.loop import ClosedLoop
-
-    robot = rd.load_robot("tiago_dual")
-    _, poses = random_targets(robot, 21, seed=0)
-    target = poses[20]
-    ref = rd.RedundancySolutionCore(robot=robot, implementation="reference")
-    fast = rd.RedundancySolutionCore(robot=robot)
-    for core in (ref, fast):
-        core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
-    loop = ClosedLoop(ref, robot.home_port())
+    robot, target, ref, fast, loop = _lockstep_pair("tiago_dual", 20)
     heading_moves, flagged = 0.0, 0
     theta = robot.index("base_theta")
     for _ in range(2000):
@@ -200,20 +205,10 @@ def test_an_escape_blocked_by_the_collision_constraint_detours_through_home_in_l
     (limits and velocities checked every cycle) and compiled agree, and the target is
     reached."""
     from redundancy.core import escape
-    from redundancy.ik import random_targets
 
     monkeypatch.setattr(escape, "PATH_SEARCHES", 0)
 
-    from ..core.loop import ClosedLoop
-
-    robot = rd.load_robot("pr2")
-    _, poses = random_targets(robot, 149, seed=0)
-    target = poses[148]
-    ref = rd.RedundancySolutionCore(robot=robot, implementation="reference")
-    fast = rd.RedundancySolutionCore(robot=robot)
-    for core in (ref, fast):
-        core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
-    loop = ClosedLoop(ref, robot.home_port())
+    _, target, ref, fast, loop = _lockstep_pair("pr2", 148)
     detoured = 0
     monitors = [core._escape for core in (ref, fast)]
     assert monitors[0] is not None and monitors[1] is not None

@@ -16,7 +16,7 @@ from redundancy.ik import random_targets
 from redundancy.kinematics import Kinematics
 from redundancy.kinematics.collision import CollisionKinematics
 
-from ..core.loop import ClosedLoop
+from ..core.loop import dual_lockstep
 
 # PR2, seed 0, target 124: missed before the path search (3 escapes, each straight line and the
 # detour through home blocked by a gripper against base_link); reached with it (a path of 2 legs)
@@ -68,13 +68,9 @@ def test_a_target_blocked_on_every_straight_line_is_reached_along_a_path_in_lock
     with monkeypatch.context() as m:  # without the path search: missed in 30 s
         m.setattr(escape, "PATH_SEARCHES", 0)
         assert not _run(rd.RedundancySolutionCore(robot=robot), target, 3000)
-    ref = rd.RedundancySolutionCore(robot=robot, implementation="reference")
-    fast = rd.RedundancySolutionCore(robot=robot)
-    for core in (ref, fast):
-        core.select_mode(rd.Mode.CP, rd.RightLeft.DUAL, False)
+    ref, fast, loop = dual_lockstep(robot)
     monitors = [core._escape for core in (ref, fast)]
     assert monitors[0] is not None and monitors[1] is not None
-    loop = ClosedLoop(ref, robot.home_port())  # limits and velocities checked every cycle
     legs_seen = 0
     for _ in range(3000):
         q = loop.q.copy()
