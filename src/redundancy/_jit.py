@@ -24,6 +24,7 @@ KERNEL_FILES = (
     "core/escape.py",
     "core/escape_path.py",
     "core/lead.py",
+    "core/views.py",
     "solver/compiled.py",
     "solver/eigen.py",
     "solver/differential.py",

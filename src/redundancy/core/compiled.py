@@ -24,6 +24,7 @@ from ..solver.limit_avoidance import preferred_step
 from .escape import attraction_step, track
 from .lead import FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
+from .views import borrowed
 from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
 
 __all__ = [
@@ -500,20 +501,17 @@ _D0 = _X0 + len(COLLISION)
 
 @njit(cache=True)
 def _f1(F: np.ndarray, L: np.ndarray, k: int) -> np.ndarray:
-    o = L[k, 1]
-    return F[o : o + L[k, 2]]
+    return borrowed(F, L[k, 1], (L[k, 2],))
 
 
 @njit(cache=True)
 def _f2(F: np.ndarray, L: np.ndarray, k: int) -> np.ndarray:
-    o, d0, d1 = L[k, 1], L[k, 2], L[k, 3]
-    return F[o : o + d0 * d1].reshape((d0, d1))
+    return borrowed(F, L[k, 1], (L[k, 2], L[k, 3]))
 
 
 @njit(cache=True)
 def _f3(F: np.ndarray, L: np.ndarray, k: int) -> np.ndarray:
-    o, d0, d1, d2 = L[k, 1], L[k, 2], L[k, 3], L[k, 4]
-    return F[o : o + d0 * d1 * d2].reshape((d0, d1, d2))
+    return borrowed(F, L[k, 1], (L[k, 2], L[k, 3], L[k, 4]))
 
 
 @njit(cache=True)
