@@ -51,12 +51,13 @@ def segment_segment(
     p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray, c1: np.ndarray, c2: np.ndarray
 ) -> float:
     """Closest points ``c1`` on p1–q1 and ``c2`` on p2–q2; returns their distance [m]."""
-    d1 = q1 - p1
-    d2 = q2 - p2
-    r = p1 - p2
-    a = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]
-    e = d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2]
-    f = d2[0] * r[0] + d2[1] * r[1] + d2[2] * r[2]
+    # the directions and the offset as scalars (no temporary arrays: this runs per pair)
+    d10, d11, d12 = q1[0] - p1[0], q1[1] - p1[1], q1[2] - p1[2]
+    d20, d21, d22 = q2[0] - p2[0], q2[1] - p2[1], q2[2] - p2[2]
+    r0, r1, r2 = p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2]
+    a = d10 * d10 + d11 * d11 + d12 * d12
+    e = d20 * d20 + d21 * d21 + d22 * d22
+    f = d20 * r0 + d21 * r1 + d22 * r2
     if a <= EPS and e <= EPS:
         s = 0.0
         t = 0.0
@@ -64,12 +65,12 @@ def segment_segment(
         s = 0.0
         t = _clamp01(f / e)
     else:
-        c = d1[0] * r[0] + d1[1] * r[1] + d1[2] * r[2]
+        c = d10 * r0 + d11 * r1 + d12 * r2
         if e <= EPS:
             t = 0.0
             s = _clamp01(-c / a)
         else:
-            b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
+            b = d10 * d20 + d11 * d21 + d12 * d22
             denom = a * e - b * b
             s = _clamp01((b * f - c * e) / denom) if denom > EPS * a * e else 0.0
             t = (b * s + f) / e
@@ -79,9 +80,8 @@ def segment_segment(
             elif t > 1.0:
                 t = 1.0
                 s = _clamp01((b - c) / a)
-    for i in range(3):
-        c1[i] = p1[i] + s * d1[i]
-        c2[i] = p2[i] + t * d2[i]
+    c1[0], c1[1], c1[2] = p1[0] + s * d10, p1[1] + s * d11, p1[2] + s * d12
+    c2[0], c2[1], c2[2] = p2[0] + t * d20, p2[1] + t * d21, p2[2] + t * d22
     return math.sqrt((c1[0] - c2[0]) ** 2 + (c1[1] - c2[1]) ** 2 + (c1[2] - c2[2]) ** 2)
 
 
