@@ -24,7 +24,7 @@ from ..solver.limit_avoidance import preferred_step
 from .escape import attraction_step, track
 from .lead import FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
-from .views import borrowed
+from .views import borrowed, unowned
 from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
 
 __all__ = [
@@ -573,6 +573,8 @@ def _unpack(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
 def packed_cycle(q_port, xyzr, redun, has_redun, F, I, L, out):  # type: ignore[no-untyped-def]  # noqa: E741
     """:func:`compiled_cycle` on a :class:`~redundancy.core.workspace.Workspace`: ``out`` is
     one array holding q_ref, xyzr_out, redun_out and status, in that order."""
+    F, I, L, out = unowned(F), unowned(I), unowned(L), unowned(out)  # noqa: E741
+    q_port, xyzr, redun = unowned(q_port), unowned(xyzr), unowned(redun)
     K, B, C, S, plan, par, Col = _unpack(F, I, L)
     n_q = par[0][0].shape[0]
     n_x = 12 * B[3].shape[0]
@@ -615,7 +617,13 @@ def packed_execute(  # type: ignore[no-untyped-def]
 
     ``out`` as in :func:`packed_cycle`. Returns :data:`NOT_RUN` (nothing changed: the caller
     validates) or ``relation + 4 · found`` (relation: :data:`.lead.DIRECT`, ``FOLLOWING`` or
-    ``DEPARTED``; found: what :func:`.escape.track` returned, 0 when it did not run)."""
+    ``DEPARTED``; found: what :func:`.escape.track` returned, 0 when it did not run).
+
+    Every array is used without its owner (:func:`.views.unowned`: the caller holds them)."""
+    F, I, L, out = unowned(F), unowned(I), unowned(L), unowned(out)  # noqa: E741
+    q_port, xyzr, redun = unowned(q_port), unowned(xyzr), unowned(redun)
+    moving, epar, ring = unowned(moving), unowned(epar), unowned(ring)
+    target, estate = unowned(target), unowned(estate)
     K, B, C, S, plan, par, Col = _unpack(F, I, L)
     history, hstate, slots, slack, base, lead = _unpack_lead(F, I, L)
     n_q = par[0][0].shape[0]
@@ -648,5 +656,7 @@ def packed_execute(  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def packed_values(q_port, F, I, L, xyzr_out, redun_out):  # type: ignore[no-untyped-def]  # noqa: E741
     """:func:`values_at` on a :class:`~redundancy.core.workspace.Workspace`."""
+    F, I, L, q_port = unowned(F), unowned(I), unowned(L), unowned(q_port)  # noqa: E741
+    xyzr_out, redun_out = unowned(xyzr_out), unowned(redun_out)
     K, B, C, S, _plan, par, _col = _unpack(F, I, L)
     values_at(q_port, K, B, C, S, par, xyzr_out, redun_out)

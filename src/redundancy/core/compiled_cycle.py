@@ -141,8 +141,10 @@ class CompiledCycle(ReferenceCycle):
             setattr(owner, attr, self._workspace.views[field])
         n_q, n_x, n_r = self.robot.n_slots, self._layout_xyzr_len, self.robot.n_redundant
         self._out_len = n_q + n_x + n_r + 2
-        # what every compiled cycle reads back (ints and the view, not looked up per cycle)
-        self._out_split = (n_q, n_q + n_x, n_r)
+        # what every compiled cycle reads back (the slices and the view, not made per cycle)
+        self._out_parts = (
+            slice(0, n_q), slice(n_q, n_q + n_x), slice(n_q + n_x, -2), slice(-2, None)
+        )  # fmt: skip
         self._col_result = self._workspace.views["col_result"]
 
     def _execute_fused(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any) -> CycleOutput | None:
@@ -179,13 +181,13 @@ class CompiledCycle(ReferenceCycle):
                 return None
             relation, found = code & 3, code >> 2
             self._relation = relation
-            n_q, n_qx, _ = self._out_split
+            q_part, x_part, r_part, s_part = self._out_parts
             d, closest, _, active = self._col_result.tolist()
             result = CycleOutput.of_cycle(
-                out[:n_q],
-                out[n_q:n_qx],
-                out[n_qx:-2],
-                out[-2:],
+                out[q_part],
+                out[x_part],
+                out[r_part],
+                out[s_part],
                 d * 1e3,
                 self.collision.link_pairs[int(closest)] if closest >= 0 else None,
                 active > 0,
@@ -249,13 +251,13 @@ class CompiledCycle(ReferenceCycle):
         if not packed_cycle(q, xyzr, redun, has_redun, ws.F, ws.I, ws.L, out):
             return None
         self._last_q_port = q
-        n_q, n_qx, _ = self._out_split
+        q_part, x_part, r_part, s_part = self._out_parts
         d, closest, _, active = self._col_result.tolist()
         return CycleOutput(
-            out[:n_q],
-            out[n_q:n_qx],
-            out[n_qx:-2],
-            out[-2:],
+            out[q_part],
+            out[x_part],
+            out[r_part],
+            out[s_part],
             None,
             d * 1e3,
             self.collision.link_pairs[int(closest)] if closest >= 0 else None,

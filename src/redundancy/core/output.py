@@ -44,17 +44,26 @@ class CycleOutput:
         collision_limited: bool,
     ) -> CycleOutput:
         """A valid cycle's output (no error, not escaping), built without the frozen
-        dataclass's per-field ``object.__setattr__`` (the compiled cycle's fast path)."""
-        out = object.__new__(cls)
-        out.__dict__.update(
-            q_ref_out=q_ref_out,
-            xyzR_out=xyzR_out,
-            redun_cur_out=redun_cur_out,
-            status_out=status_out,
-            error=None,
-            min_distance_mm=min_distance_mm,
-            closest_pair=closest_pair,
-            collision_limited=collision_limited,
-            escaping=False,
+        dataclass's per-field ``object.__setattr__`` (the compiled cycle's fast path): its
+        attributes in one dictionary literal."""
+        out = _new(cls)
+        _set(
+            out,
+            "__dict__",
+            {
+                "q_ref_out": q_ref_out,
+                "xyzR_out": xyzR_out,
+                "redun_cur_out": redun_cur_out,
+                "status_out": status_out,
+                "error": None,
+                "min_distance_mm": min_distance_mm,
+                "closest_pair": closest_pair,
+                "collision_limited": collision_limited,
+                "escaping": False,
+            },
         )
         return out
+
+
+_new = object.__new__
+_set = object.__setattr__

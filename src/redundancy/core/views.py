@@ -5,7 +5,9 @@ A view made by slicing and reshaping in numba shares its parent's reference coun
 costs an increment and a decrement, and a reshape calls a C helper. The compiled cycle makes
 about 115 views of its workspace per call and passes them on to the kernels it calls (each call
 counts each array again), ≈ 4 µs a cycle (docs/benchmarks.md, issue 13). :func:`borrowed` makes
-a C-contiguous view with no memory owner instead, so its reference counting does nothing.
+a C-contiguous view with no memory owner instead, so its reference counting does nothing;
+:func:`unowned` the same for a whole array (an argument from Python: numba gives it an owner
+when it unboxes it, and every call passing it on counts it).
 
 Only for views that live inside one kernel call while the caller holds the packed array (the
 workspace keeps it alive): never return a borrowed view to Python or keep it past the call.
@@ -22,7 +24,7 @@ from numba.np.arrayobj import make_array, populate_array
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 
-__all__ = ["borrowed"]
+__all__ = ["borrowed", "unowned"]
 
 
 @intrinsic
@@ -64,3 +66,25 @@ def borrowed(typingctx: Any, pack: Any, offset: Any, shape: Any) -> Any:
         return out._getvalue()
 
     return view(pack, offset, shape), codegen
+
+
+@intrinsic
+def unowned(typingctx: Any, array: Any) -> Any:
+    """``array`` itself (same data, shape and strides) without a memory owner."""
+    if not isinstance(array, types.Array):
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        src = make_array(signature.args[0])(context, builder, value=args[0])
+        out = make_array(signature.return_type)(context, builder)
+        populate_array(
+            out,
+            data=src.data,
+            shape=src.shape,
+            strides=src.strides,
+            itemsize=src.itemsize,
+            meminfo=None,
+        )
+        return out._getvalue()
+
+    return array(array), codegen

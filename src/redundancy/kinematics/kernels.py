@@ -213,14 +213,15 @@ def assemble(
         dg[1, k] = wz * g[0] - wx * g[2]
         dg[2, k] = wx * g[1] - wy * g[0]
     n_arms = hand_local.shape[0]
+    hand = trunk  # the trunk's pose is not needed any more: the hand frame's scratch
+    p = np.empty(3)  # the control point
     for a in range(n_arms):
         base = 1 + 4 * a
-        S = P[base][:3, 3].copy()
-        E = P[base + 1][:3, 3].copy()
-        W = P[base + 2][:3, 3].copy()
-        points[a, 0] = S
-        points[a, 1] = E
-        points[a, 2] = W
+        for i in range(3):
+            points[a, 0, i] = P[base, i, 3]
+            points[a, 1, i] = P[base + 1, i, 3]
+            points[a, 2, i] = P[base + 2, i, 3]
+        S, E, W = points[a, 0], points[a, 1], points[a, 2]
         _spatial_active(J, src, vidx, coef, support[base], J6)
         _point_linear(J6, S, dS)
         _spatial_active(J, src, vidx, coef, support[base + 1], J6)
@@ -234,12 +235,12 @@ def assemble(
         if defined:
             psi[a] = value
         # control point = hand frame ∘ offset
-        hand = np.empty((4, 4))
         _mul44(P[base + 3], hand_local[a], hand)
         pose = cp_pose[a]
         _mul44(hand, offset[a], pose)
         _spatial_active(J, src, vidx, coef, support[base + 3], J6)
-        p = pose[:3, 3].copy()
+        for i in range(3):
+            p[i] = pose[i, 3]
         _point_linear(J6, p, cp_jac[a, :3])
         cp_jac[a, 3:] = J6[3:]
     # redundant coordinates
