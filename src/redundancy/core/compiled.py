@@ -25,7 +25,15 @@ from .escape import attraction_step, track
 from .lead import FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
 from .views import borrowed, unowned
-from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
+from .workspace import (
+    COLLISION,
+    KINEMATIC_BUFFERS,
+    KINEMATIC_TABLES,
+    LEAD,
+    PARAMETERS,
+    PLAN,
+    STATE,
+)
 
 __all__ = [
     "compiled_cycle",
@@ -34,6 +42,7 @@ __all__ = [
     "packed_cycle",
     "packed_execute",
     "packed_values",
+    "scratch_size",
     "values_at",
 ]
 
@@ -45,12 +54,13 @@ def _smoothstep(value: float, off: float, on: float) -> float:
 
 
 @njit(cache=True)
-def collision_constraints(K, B, Col, dt):  # type: ignore[no-untyped-def]
+def collision_constraints(K, B, Col, dt, Z, o):  # type: ignore[no-untyped-def]
     """The distances of the collision pairs at the configuration of ``B`` and, with avoidance
     on, the inequality rows J_d Δx ≥ b of the pairs closer than the influence distance
     (b = −ξ dt (d − d_safe)/(d_influence − d_safe), the velocity damper over one period).
     Writes ``Col``'s buffers and result [min distance, closest pair, rows]; returns (rows J,
-    bounds b, row count)."""
+    bounds b, row count), J and b copied into the scratch ``Z`` from ``o`` on (room for every
+    row of ``Col``'s row buffer: the solver may change them, the buffer stays the kernel's)."""
     (joint, local, kind, param, bound, pairs, support, world, dist, wa, wb, normal, rows, which,
      result, sc) = Col  # fmt: skip
     enabled, d_safe, d_infl, xi = sc[0] != 0.0, sc[1], sc[2], sc[3]
@@ -66,18 +76,22 @@ def collision_constraints(K, B, Col, dt):  # type: ignore[no-untyped-def]
         )
     result[2] = mc
     result[3] = 0.0
-    cb = np.empty(mc)
+    nx = rows.shape[1]
+    cJ = borrowed(Z, o, (mc, nx))
+    cJ[:, :] = rows[:mc]
+    cb = borrowed(Z, o + rows.shape[0] * nx, (mc,))
     for i in range(mc):
         cb[i] = -xi * dt * (dist[which[i]] - d_safe) / (d_infl - d_safe)
-    return rows[:mc].copy(), cb, mc
+    return cJ, cb, mc
 
 
 @njit(cache=True)
-def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, Col):  # type: ignore[no-untyped-def]
+def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, Col, Z):  # type: ignore[no-untyped-def]
     """One cycle. ``K`` kinematic tables, ``B``/``C`` kinematic buffers (current configuration /
     verification), ``S`` state, ``plan`` the cycle plan, ``par`` parameters, ``out`` outputs
-    (q_ref, xyzr_out, redun_out, status), ``Col`` the collision tables and buffers. Inputs are
-    validated port values."""
+    (q_ref, xyzr_out, redun_out, status), ``Col`` the collision tables and buffers, ``Z`` the
+    scratch of the cycle's temporaries (:func:`scratch_size` floats; nothing in it outlives the
+    cycle). Inputs are validated port values."""
     (
         to_si,
         vehicle_slots,
@@ -129,14 +143,43 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
     n = active.shape[0]
     n_arms = cp.shape[0]
     ns = to_si.shape[0]
+    n_task = 6 * n_arms + n_arms + coord_cols.shape[0]
+    # the temporaries, in the scratch (the order of scratch_size)
+    q_odom = borrowed(Z, 0, (ns,))
+    x_virtual = borrowed(Z, ns, (ns,))
+    dq = borrowed(Z, 2 * ns, (ns,))
+    o = 3 * ns
+    x = borrowed(Z, o, (n,))
+    dx = borrowed(Z, o + n, (n,))
+    preferred = borrowed(Z, o + 2 * n, (n,))
+    o += 3 * n
+    sJ = borrowed(Z, o, (6 * n_arms, n))
+    o += 6 * n_arms * n
+    se = borrowed(Z, o, (6 * n_arms,))
+    o += 6 * n_arms
+    tJ = borrowed(Z, o, (n_task, n))
+    o += n_task * n
+    te = borrowed(Z, o, (n_task,))
+    o += n_task
+    psiJ_s = borrowed(Z, o, (n_arms, n))
+    o += n_arms * n
+    sw_val = borrowed(Z, o, (n_arms,))
+    sw_lo = borrowed(Z, o + n_arms, (n_arms,))
+    sw_hi = borrowed(Z, o + 2 * n_arms, (n_arms,))
+    o += 3 * n_arms
+    target = borrowed(Z, o, (4, 4))
+    Rerr = borrowed(Z, o + 16, (3, 3))
+    w = borrowed(Z, o + 25, (3,))
+    e = borrowed(Z, o + 28, (6,))
+    o += 34
     # units and the original frame
-    q_odom = q_port * to_si
-    x_virtual = _in_original(q_odom, vehicle_slots, frame)
+    for i in range(ns):
+        q_odom[i] = q_port[i] * to_si[i]
+    _in_original(q_odom, vehicle_slots, frame, x_virtual)
     vs0, vs1 = vehicle_slots[0], vehicle_slots[1]
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
     update_kinematics(x_virtual, K, B)
-    cJ, cb, mc = collision_constraints(K, B, Col, dt)
-    x = np.empty(n)
+    cJ, cb, mc = collision_constraints(K, B, Col, dt, Z, o)
     for i in range(n):
         x[i] = x_virtual[active[i]]
     if latch[0]:
@@ -153,16 +196,13 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         redun_ref[:] = r
         redun_init[0] = 1
     # tasks
-    sJ = np.zeros((6 * n_arms, n))
-    se = np.zeros(6 * n_arms)
-    tJ = np.zeros((6 * n_arms + n_arms + coord_cols.shape[0], n))
-    te = np.zeros(tJ.shape[0])
+    sJ[:, :] = 0.0
+    se[:] = 0.0
+    tJ[:, :] = 0.0
+    te[:] = 0.0
     m1 = 0
     m2 = 0
     converged = True
-    target = np.empty((4, 4))
-    Rerr = np.empty((3, 3))
-    w = np.empty(3)
     for a in range(n_arms):
         role = arm_role[a]
         if role == 0:
@@ -178,7 +218,6 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
                 for j in range(3):
                     target[i, j] = xyzr[base + 3 + 3 * i + j]
         T = cp[a]
-        e = np.empty(6)
         for i in range(3):
             e[i] = target[i, 3] - T[i, 3]
         for i in range(3):
@@ -236,9 +275,9 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         tJ[m2, col] = 1.0
         te[m2] = err
         m2 += 1
-    sw_val = np.zeros(n_arms)
-    sw_lo = np.zeros(n_arms)
-    sw_hi = np.zeros(n_arms)
+    sw_val[:] = 0.0
+    sw_lo[:] = 0.0
+    sw_hi[:] = 0.0
     sw_use = np.zeros(n_arms, dtype=np.bool_)
     any_limit = False
     for a in range(n_arms):
@@ -249,9 +288,9 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
                 sw_val[a] = psi[a]
                 sw_lo[a] = sw_lo_true[a] + margin
                 sw_hi[a] = sw_hi_true[a] - margin
-    dx = np.zeros(n)
+    dx[:] = 0.0
     cx, cy, ct = vehicle_cols[0], vehicle_cols[1], vehicle_cols[2]
-    psiJ_s = psiJ.copy()
+    psiJ_s[:, :] = psiJ
     free_s, lower_s, upper_s = free, lower, upper
     if differential:  # solve for the forward distance v in place of (Δx, Δy)
         drive_columns(sJ, m1, cx, cy, x[ct])
@@ -262,7 +301,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         free_s[cy] = 0
         lower_s[cx] = lower_s[cy] = -np.inf
         upper_s[cx] = upper_s[cy] = np.inf
-    preferred = np.zeros(n)  # joint-limit avoidance in the null space (solver.limit_avoidance)
+    preferred[:] = 0.0  # joint-limit avoidance in the null space (solver.limit_avoidance)
     preferred_step(x, free_s, lower_s, upper_s, max_step, limit_margin, limit_gain, preferred)
     if escape_arm.any():
         attraction_step(
@@ -327,7 +366,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         if differential:  # a shortened step turns less: lay it on its new heading
             drive_step(x, dx, cx, cy, ct, lower, upper, False)
     # command: q_ref = q_cur + Δ (vehicle Δ rotated from O back to odometry), odometry range
-    dq = np.zeros(ns)
+    dq[:] = 0.0
     for i in range(n):
         dq[active[i]] = dx[i]
     has_base = vs0 >= 0
@@ -399,26 +438,26 @@ def values_at(q_port, K, B, C, S, par, xyzr_out, redun_out):  # type: ignore[no-
     """``xyzR_out`` and ``redun_cur_out`` of the configuration ``q_port`` (port units): the
     kinematics on the verification buffers ``C`` (ψ continued from ``B``'s), nothing else."""
     to_si, vehicle_slots = par[0][0], par[0][1]
-    x_virtual = _in_original(q_port * to_si, vehicle_slots, S[0])
+    x_virtual = np.empty(to_si.shape[0])
+    _in_original(q_port * to_si, vehicle_slots, S[0], x_virtual)
     C[6][:] = B[6]
     update_kinematics(x_virtual, K, C)
     _report(C[3], C[10], par[0][3], xyzr_out, redun_out)
 
 
 @njit(cache=True)
-def _in_original(q_odom, vehicle_slots, frame):  # type: ignore[no-untyped-def]
+def _in_original(q_odom, vehicle_slots, frame, x_virtual):  # type: ignore[no-untyped-def]
     """The virtual configuration (SI) with the vehicle expressed in O = ``frame`` (x, y, θ of O
-    in odometry) instead of the odometry frame."""
-    x_virtual = q_odom.copy()
+    in odometry) instead of the odometry frame, into ``x_virtual``."""
+    x_virtual[:] = q_odom
     vs0, vs1, vs2 = vehicle_slots[0], vehicle_slots[1], vehicle_slots[2]
     if vs0 < 0:  # a fixed base: no base axes
-        return x_virtual
+        return
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
     dxv, dyv = q_odom[vs0] - frame[0], q_odom[vs1] - frame[1]
     x_virtual[vs0] = c0 * dxv + s0 * dyv
     x_virtual[vs1] = -s0 * dxv + c0 * dyv
     x_virtual[vs2] = q_odom[vs2] - frame[2]
-    return x_virtual
 
 
 @njit(cache=True)
@@ -497,6 +536,31 @@ _P0 = _S0 + len(STATE)
 _R0 = _P0 + len(PLAN)
 _X0 = _R0 + len(PARAMETERS)
 _D0 = _X0 + len(COLLISION)
+_Z0 = _D0 + len(LEAD)
+
+
+@njit(cache=True)
+def scratch_size(n_slots: int, n: int, n_arms: int, n_coord: int, n_rows: int) -> int:
+    """Floats of the scratch of :func:`compiled_cycle` (field ``cycle_scratch``) for ``n_slots``
+    slots, ``n`` active coordinates, ``n_arms`` arms, ``n_coord`` coordinate tasks of the plan
+    and ``n_rows`` rows of the collision row buffer (one per pair)."""
+    n_task = 7 * n_arms + n_coord
+    return (
+        3 * n_slots + 3 * n + 6 * n_arms * (n + 1) + n_task * (n + 1) + n_arms * (n + 3) + 34
+        + n_rows * (n + 1)
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _scratch(F, L, K, B, plan, Col):  # type: ignore[no-untyped-def]
+    """The scratch field of a packed workspace; an empty array when it is too small for this
+    workspace's cycle (then the caller does not run it)."""
+    Z = _f1(F, L, _Z0)
+    rows = Col[12]
+    need = scratch_size(L[_R0, 2], K[19].shape[0], B[3].shape[0], plan[6].shape[0], rows.shape[0])
+    if Z.shape[0] < need or rows.shape[1] != K[19].shape[0]:
+        return Z[:0]
+    return Z
 
 
 @njit(cache=True)
@@ -583,9 +647,12 @@ def packed_cycle(q_port, xyzr, redun, has_redun, F, I, L, out):  # type: ignore[
         out[:n_q], out[n_q : n_q + n_x], out[n_q + n_x : n_q + n_x + n_r],
         out[n_q + n_x + n_r : n_q + n_x + n_r + 2],
     )  # fmt: skip
+    Z = _scratch(F, L, K, B, plan, Col)
+    if Z.shape[0] == 0:
+        return False
     if not inputs_look_valid(q_port, xyzr, redun, B[3].shape[0], 1e-6, par[3][3], par[3][4]):
         return False
-    compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col)
+    compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col, Z)
     return True
 
 
@@ -633,6 +700,9 @@ def packed_execute(  # type: ignore[no-untyped-def]
         return NOT_RUN
     if out.shape[0] != n_q + n_x + n_r + 2:
         return NOT_RUN
+    Z = _scratch(F, L, K, B, plan, Col)
+    if Z.shape[0] == 0:
+        return NOT_RUN
     relation = 0
     solve_from = q_port
     if lead[1] != 0.0:  # (writes only base)
@@ -645,7 +715,7 @@ def packed_execute(  # type: ignore[no-untyped-def]
         out[:n_q], out[n_q : n_q + n_x], out[n_q + n_x : n_q + n_x + n_r],
         out[n_q + n_x + n_r :],
     )  # fmt: skip
-    compiled_cycle(solve_from, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col)
+    compiled_cycle(solve_from, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col, Z)
     remember(outs[0], history, hstate, slots)
     found = 0
     if tracking and relation != FOLLOWING:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
-from .compiled import NOT_RUN, packed_cycle, packed_execute
+from .compiled import NOT_RUN, packed_cycle, packed_execute, scratch_size
 from .lead import FOLLOWING
 from .output import CycleOutput
 from .reference import SWIVEL_MARGIN, ReferenceCycle
@@ -136,6 +136,11 @@ class CompiledCycle(ReferenceCycle):
             arrays[field] = getattr(self, attr)
             owners[field] = (self, attr)
         arrays["lead_scalars"] = np.array([cfg.lead_match_tolerance, float(self._follow)])
+        size = scratch_size(
+            self.robot.n_slots, len(arrays["active"]), kin.n_arms, len(arrays["coord_cols"]),
+            len(col.rows),
+        )  # fmt: skip
+        arrays["cycle_scratch"] = np.zeros(size)
         self._workspace = Workspace.pack(arrays)
         for field, (owner, attr) in owners.items():
             setattr(owner, attr, self._workspace.views[field])

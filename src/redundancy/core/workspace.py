@@ -35,6 +35,7 @@ __all__ = [
     "PARAMETERS",
     "PLAN",
     "PLAN_FIELDS",
+    "SCRATCH",
     "STATE",
     "STATE_FIELDS",
     "Workspace",
@@ -86,6 +87,9 @@ LEAD_FIELDS: tuple[tuple[str, str], ...] = (
 active slots, the envelope's widening and the base solved from (field, attribute of the core)."""
 LEAD = (*(name for name, _ in LEAD_FIELDS), "lead_scalars")
 """The fields of :data:`LEAD_FIELDS` and the parameters [match tolerance, follow (0/1)]."""
+SCRATCH = ("cycle_scratch",)
+"""The compiled cycle's temporaries (``core.compiled.scratch_size`` floats): written and read
+within one cycle, never kept."""
 FIELDS = (
     KINEMATIC_TABLES
     + KINEMATIC_BUFFERS
@@ -95,6 +99,7 @@ FIELDS = (
     + PARAMETERS
     + COLLISION
     + LEAD
+    + SCRATCH
 )
 """Every field, in the kernel's order (row ``k`` of the layout table is ``FIELDS[k]``)."""
 
