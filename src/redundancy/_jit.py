@@ -18,13 +18,13 @@ __all__ = ["CACHE_DIR"]
 
 _ROOT = Path(__file__).parent
 KERNEL_FILES = (
+    "_views.py",
     "kinematics/kernels.py",
     "kinematics/distance.py",
     "core/compiled.py",
     "core/escape.py",
     "core/escape_path.py",
     "core/lead.py",
-    "core/views.py",
     "solver/compiled.py",
     "solver/eigen.py",
     "solver/differential.py",

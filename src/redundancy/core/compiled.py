@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .._views import borrowed, unowned
 from ..kinematics.distance import collision_distances, distance_rows
 from ..kinematics.kernels import log3, update_kinematics
 from ..solver.compiled import solve_step_compiled
@@ -24,7 +25,6 @@ from ..solver.limit_avoidance import preferred_step
 from .escape import attraction_step, track
 from .lead import FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
-from .views import borrowed, unowned
 from .workspace import (
     COLLISION,
     KINEMATIC_BUFFERS,
@@ -686,7 +686,7 @@ def packed_execute(  # type: ignore[no-untyped-def]
     validates) or ``relation + 4 · found`` (relation: :data:`.lead.DIRECT`, ``FOLLOWING`` or
     ``DEPARTED``; found: what :func:`.escape.track` returned, 0 when it did not run).
 
-    Every array is used without its owner (:func:`.views.unowned`: the caller holds them)."""
+    Every array is used without its owner (:func:`redundancy._views.unowned`: the caller holds them)."""
     F, I, L, out = unowned(F), unowned(I), unowned(L), unowned(out)  # noqa: E741
     q_port, xyzr, redun = unowned(q_port), unowned(xyzr), unowned(redun)
     moving, epar, ring = unowned(moving), unowned(epar), unowned(ring)

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .._views import unowned
 
 __all__ = [
     "KIND_BOX",
@@ -475,6 +476,24 @@ def collision_distances(
     the smallest distance found so far is not computed exactly: its ``dist`` is that bound
     (≥ ``influence``), so the smallest distance and every distance below ``influence`` are
     exact."""
+    scratch = np.empty(48)
+    return _distances(
+        oMi, joint, local, kind, param, bound, pairs, influence, world, dist, wa, wb, normal,
+        scratch,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _distances(  # type: ignore[no-untyped-def]
+    oMi, joint, local, kind, param, bound, pairs, influence, world, dist, wa, wb, normal, scratch
+):  # fmt: skip
+    """:func:`collision_distances` with the 48 floats of ``scratch``; every array used without
+    its owner (``_views.unowned``: the caller holds them), so that the views of the pairs'
+    poses, witnesses and scratch count no references (≈ 100 ns a pair)."""
+    oMi, joint, local, kind = unowned(oMi), unowned(joint), unowned(local), unowned(kind)
+    param, bound, pairs, world = unowned(param), unowned(bound), unowned(pairs), unowned(world)
+    dist, wa, wb, normal = unowned(dist), unowned(wa), unowned(wb), unowned(normal)
+    scratch = unowned(scratch)
     ns = joint.shape[0]
     for s in range(ns):
         M = oMi[joint[s]]
@@ -486,7 +505,6 @@ def collision_distances(
         world[s, 3, 0] = world[s, 3, 1] = world[s, 3, 2] = 0.0
         world[s, 3, 3] = 1.0
     npairs = pairs.shape[0]
-    scratch = np.empty(48)
     # pass 1: bounding-sphere bounds (contiguous centres, no views); the pair of the smallest
     # is computed exactly first, so that "best" is small early
     centre = np.empty((ns, 3))

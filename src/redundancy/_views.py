@@ -1,5 +1,5 @@
-"""Borrowed views of a packed workspace: array structures made in compiled code, without a
-reference count.
+"""Arrays without an owner in compiled code: views of a packed workspace and arguments that the
+caller holds, without a reference count (used by ``core.compiled`` and ``kinematics.distance``).
 
 A view made by slicing and reshaping in numba shares its parent's reference count: every view
 costs an increment and a decrement, and a reshape calls a C helper. The compiled cycle makes
@@ -22,7 +22,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
-from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from . import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 
 __all__ = ["borrowed", "unowned"]
 
