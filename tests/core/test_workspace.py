@@ -8,7 +8,7 @@ import pytest
 
 import redundancy as rd
 from redundancy.core import workspace as ws
-from redundancy.core.compiled import _unpack, _unpack_lead
+from redundancy.core.compiled import _unpack, _unpack_escape, _unpack_lead
 from redundancy.kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
 from tests.robots import robot_named
 
@@ -44,6 +44,7 @@ def test_the_kernel_unpacks_every_field_as_declared(name: str) -> None:
         (plan, ws.PLAN),
         (Col, ws.COLLISION),
         (_unpack_lead(w.F, w.I, w.L), ws.LEAD),
+        (_unpack_escape(w.F, w.I, w.L), ws.ESCAPE),
     ]
     for views, names in groups:
         assert len(views) == len(names)
@@ -72,6 +73,9 @@ def test_the_owners_hold_the_packed_views() -> None:
         assert np.shares_memory(getattr(core.collision, attribute), views[f"col_{attribute}"])
     for field, attribute in ws.LEAD_FIELDS:
         assert np.shares_memory(getattr(core, attribute), views[field]), field
+    assert core._escape is not None
+    for field, attribute in ws.ESCAPE_FIELDS:
+        assert np.shares_memory(getattr(core._escape, attribute), views[field]), field
     offset = dict(COMPILED_TABLES)["offset"]
     assert np.shares_memory(getattr(core.kinematics, offset), views["offset"])
 

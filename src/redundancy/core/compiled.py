@@ -27,6 +27,7 @@ from .lead import FOLLOWING, follow_base, remember
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
 from .workspace import (
     COLLISION,
+    ESCAPE,
     KINEMATIC_BUFFERS,
     KINEMATIC_TABLES,
     LEAD,
@@ -536,7 +537,8 @@ _P0 = _S0 + len(STATE)
 _R0 = _P0 + len(PLAN)
 _X0 = _R0 + len(PARAMETERS)
 _D0 = _X0 + len(COLLISION)
-_Z0 = _D0 + len(LEAD)
+_E0 = _D0 + len(LEAD)
+_Z0 = _E0 + len(ESCAPE)
 
 
 @njit(cache=True)
@@ -666,13 +668,22 @@ def _unpack_lead(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
     )  # fmt: skip
 
 
+@njit(cache=True)
+def _unpack_escape(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
+    """The stall detector's arrays of a packed workspace (:data:`~.workspace.ESCAPE`)."""
+    e = _E0
+    return (
+        _f1(I, L, e), _f1(F, L, e + 1), _f1(F, L, e + 2), _f1(F, L, e + 3), _f1(I, L, e + 4)
+    )  # fmt: skip
+
+
 NOT_RUN = -1
 """:func:`packed_execute`: the quick input check failed, nothing was changed."""
 
 
 @njit(cache=True)
 def packed_execute(  # type: ignore[no-untyped-def]
-    q_port, xyzr, redun, has_redun, F, I, L, out, tracking, moving, epar, ring, target, estate,  # noqa: E741
+    q_port, xyzr, redun, has_redun, F, I, L, out, tracking  # noqa: E741
 ):  # fmt: skip
     """The whole compiled part of ``RedundancySolutionCore.execute`` in one call: the quick
     input check (lengths, ranges, rotations), the base of reference continuity
@@ -680,7 +691,7 @@ def packed_execute(  # type: ignore[no-untyped-def]
     recent ones (:func:`.lead.remember`) and, with ``tracking`` and unless the cycle was solved
     from the latest command (its reported values are then the measured configuration's, which
     Python computes), the escape monitor's stall detector (:func:`.escape.track` on the
-    monitor's ``moving``, ``epar``, ``ring``, ``target``, ``estate``).
+    monitor's arrays, packed in the workspace: :data:`~.workspace.ESCAPE`).
 
     ``out`` as in :func:`packed_cycle`. Returns :data:`NOT_RUN` (nothing changed: the caller
     validates) or ``relation + 4 · found`` (relation: :data:`.lead.DIRECT`, ``FOLLOWING`` or
@@ -689,8 +700,6 @@ def packed_execute(  # type: ignore[no-untyped-def]
     Every array is used without its owner (:func:`redundancy._views.unowned`: the caller holds them)."""
     F, I, L, out = unowned(F), unowned(I), unowned(L), unowned(out)  # noqa: E741
     q_port, xyzr, redun = unowned(q_port), unowned(xyzr), unowned(redun)
-    moving, epar, ring = unowned(moving), unowned(epar), unowned(ring)
-    target, estate = unowned(target), unowned(estate)
     K, B, C, S, plan, par, Col = _unpack(F, I, L)
     history, hstate, slots, slack, base, lead = _unpack_lead(F, I, L)
     n_q = par[0][0].shape[0]
@@ -719,6 +728,7 @@ def packed_execute(  # type: ignore[no-untyped-def]
     remember(outs[0], history, hstate, slots)
     found = 0
     if tracking and relation != FOLLOWING:
+        moving, epar, ring, target, estate = _unpack_escape(F, I, L)
         found = track(xyzr, outs[1], outs[3], moving, epar, ring, target, estate)
     return relation + 4 * found
 

@@ -20,7 +20,15 @@ from .compiled import NOT_RUN, packed_cycle, packed_execute, scratch_size
 from .lead import FOLLOWING
 from .output import CycleOutput
 from .reference import SWIVEL_MARGIN, ReferenceCycle
-from .workspace import COLLISION, LEAD_FIELDS, PLAN_FIELDS, STATE_FIELDS, Workspace
+from .workspace import (
+    COLLISION,
+    ESCAPE,
+    ESCAPE_FIELDS,
+    LEAD_FIELDS,
+    PLAN_FIELDS,
+    STATE_FIELDS,
+    Workspace,
+)
 
 if TYPE_CHECKING:
     from ..model.ports import PortLayout
@@ -77,11 +85,6 @@ class CompiledCycle(ReferenceCycle):
         self._shape_q = (self._layout_q_len,)
         self._shape_xyzr = (self._layout_xyzr_len,)
         self._shape_redun = (self.robot.n_redundant,)
-        # the escape monitor's arrays when packed_execute does not track (the same types)
-        self._no_monitor = (
-            np.zeros(1, dtype=np.int64), np.zeros(6), np.zeros(2), np.zeros(1),
-            np.zeros(3, dtype=np.int64),
-        )  # fmt: skip
         arrays: dict[str, np.ndarray] = dict(
             zip((name for name, _ in COMPILED_TABLES), kin.compiled_tables(), strict=True)
         )
@@ -136,6 +139,17 @@ class CompiledCycle(ReferenceCycle):
             arrays[field] = getattr(self, attr)
             owners[field] = (self, attr)
         arrays["lead_scalars"] = np.array([cfg.lead_match_tolerance, float(self._follow)])
+        monitor = getattr(self, "_escape", None)
+        if monitor is None:  # arrays of the monitor's types that nothing reads
+            no_monitor = (
+                np.zeros(1, dtype=np.int64), np.zeros(6), np.zeros(2), np.zeros(1),
+                np.zeros(3, dtype=np.int64),
+            )  # fmt: skip
+            arrays.update(zip(ESCAPE, no_monitor, strict=True))
+        else:
+            for field, attr in ESCAPE_FIELDS:
+                arrays[field] = getattr(monitor, attr)
+                owners[field] = (monitor, attr)
         size = scratch_size(
             self.robot.n_slots, len(arrays["active"]), kin.n_arms, len(arrays["coord_cols"]),
             len(col.rows),
@@ -173,15 +187,7 @@ class CompiledCycle(ReferenceCycle):
         out = np.empty(self._out_len)
         ws = self._workspace
         try:
-            if tracking:
-                assert monitor is not None
-                code = packed_execute(
-                    qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, True, monitor.moving,
-                    monitor.par, monitor.ring, monitor.last_target, monitor.state,
-                )  # fmt: skip
-            else:
-                e = self._no_monitor
-                code = packed_execute(qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, False, *e)
+            code = packed_execute(qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, tracking)
             if code == NOT_RUN:
                 return None
             relation, found = code & 3, code >> 2

@@ -156,8 +156,9 @@ class RedundancySolutionCore(CompiledCycle):
         self._escape_arm = np.zeros(self.kinematics.n_arms, dtype=np.int64)
         self._escape_goal = np.zeros(self._n)
         self._escape_gain = np.array([min(1.0, self.config.escape_gain * self.period)])
-        self._setup_compiled()
+        # the monitor first: the workspace packs its stall detector's arrays
         self._escape = EscapeMonitor(self) if self.config.escape else None
+        self._setup_compiled()
 
     def _setup_command_limits(self) -> None:
         """Limits of every slot of ``q_ref_out`` in port units: range (±inf where there is none)

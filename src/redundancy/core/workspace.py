@@ -27,6 +27,8 @@ from ..kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
 
 __all__ = [
     "COLLISION",
+    "ESCAPE",
+    "ESCAPE_FIELDS",
     "FIELDS",
     "KINEMATIC_BUFFERS",
     "KINEMATIC_TABLES",
@@ -87,6 +89,13 @@ LEAD_FIELDS: tuple[tuple[str, str], ...] = (
 active slots, the envelope's widening and the base solved from (field, attribute of the core)."""
 LEAD = (*(name for name, _ in LEAD_FIELDS), "lead_scalars")
 """The fields of :data:`LEAD_FIELDS` and the parameters [match tolerance, follow (0/1)]."""
+ESCAPE_FIELDS: tuple[tuple[str, str], ...] = (
+    ("escape_moving", "moving"), ("escape_par", "par"), ("escape_ring", "ring"),
+    ("escape_target", "last_target"), ("escape_state", "state"),
+)  # fmt: skip
+"""The stall detector's arrays (field, attribute of :class:`~redundancy.core.escape.EscapeMonitor`;
+a core without the monitor packs arrays of the same types that nothing reads)."""
+ESCAPE = tuple(name for name, _ in ESCAPE_FIELDS)
 SCRATCH = ("cycle_scratch",)
 """The compiled cycle's temporaries (``core.compiled.scratch_size`` floats): written and read
 within one cycle, never kept."""
@@ -99,6 +108,7 @@ FIELDS = (
     + PARAMETERS
     + COLLISION
     + LEAD
+    + ESCAPE
     + SCRATCH
 )
 """Every field, in the kernel's order (row ``k`` of the layout table is ``FIELDS[k]``)."""
