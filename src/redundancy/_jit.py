@@ -22,6 +22,7 @@ KERNEL_FILES = (
     "kinematics/kernels.py",
     "kinematics/distance.py",
     "core/compiled.py",
+    "core/packed.py",
     "core/escape.py",
     "core/escape_path.py",
     "core/lead.py",

@@ -15,20 +15,26 @@ workspace keeps it alive): never return a borrowed view to Python or keep it pas
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, cast
 
+import numpy as np
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
-from numba.np.arrayobj import make_array, populate_array
+from numba.np import arrayobj
 
 from . import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 
 __all__ = ["borrowed", "unowned"]
 
+_make_array: Any = arrayobj.make_array  # numba's own helpers (untyped)
+_populate_array: Any = arrayobj.populate_array
+_unpack_tuple: Any = cgutils.unpack_tuple
+
 
 @intrinsic
-def borrowed(typingctx: Any, pack: Any, offset: Any, shape: Any) -> Any:
+def _borrowed(typingctx: Any, pack: Any, offset: Any, shape: Any) -> Any:
     """``pack[offset : offset + prod(shape)].reshape(shape)`` (``pack`` a 1-D contiguous array,
     ``shape`` a tuple of integers) as a C-contiguous view without a memory owner. No bounds
     check: the workspace's layout table is right by construction (tests/core/test_workspace)."""
@@ -42,20 +48,20 @@ def borrowed(typingctx: Any, pack: Any, offset: Any, shape: Any) -> Any:
     view = types.Array(pack.dtype, ndim, "C")
 
     def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        src = make_array(signature.args[0])(context, builder, value=args[0])
+        src = _make_array(signature.args[0])(context, builder, value=args[0])
         start = context.cast(builder, args[1], signature.args[1], types.intp)
         dims = [
             context.cast(builder, d, signature.args[2].dtype, types.intp)
-            for d in cgutils.unpack_tuple(builder, args[2], ndim)
+            for d in _unpack_tuple(builder, args[2], ndim)
         ]
         itemsize = context.get_abi_sizeof(context.get_data_type(pack.dtype))
-        strides = []
+        strides: list[Any] = []
         stride = context.get_constant(types.intp, itemsize)
         for d in reversed(dims):
             strides.insert(0, stride)
             stride = builder.mul(stride, d)
-        out = make_array(view)(context, builder)
-        populate_array(
+        out = _make_array(view)(context, builder)
+        _populate_array(
             out,
             data=builder.gep(src.data, [start]),
             shape=dims,
@@ -69,15 +75,15 @@ def borrowed(typingctx: Any, pack: Any, offset: Any, shape: Any) -> Any:
 
 
 @intrinsic
-def unowned(typingctx: Any, array: Any) -> Any:
+def _unowned(typingctx: Any, array: Any) -> Any:
     """``array`` itself (same data, shape and strides) without a memory owner."""
     if not isinstance(array, types.Array):
         return None
 
     def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        src = make_array(signature.args[0])(context, builder, value=args[0])
-        out = make_array(signature.return_type)(context, builder)
-        populate_array(
+        src = _make_array(signature.args[0])(context, builder, value=args[0])
+        out = _make_array(signature.return_type)(context, builder)
+        _populate_array(
             out,
             data=src.data,
             shape=src.shape,
@@ -88,3 +94,8 @@ def unowned(typingctx: Any, array: Any) -> Any:
         return out._getvalue()
 
     return array(array), codegen
+
+
+# what compiled code calls (the intrinsics without numba's typing context, for mypy)
+borrowed = cast(Callable[..., np.ndarray], _borrowed)
+unowned = cast(Callable[..., Any], _unowned)

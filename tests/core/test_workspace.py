@@ -8,7 +8,7 @@ import pytest
 
 import redundancy as rd
 from redundancy.core import workspace as ws
-from redundancy.core.compiled import _unpack, _unpack_escape, _unpack_lead
+from redundancy.core.packed import _unpack, _unpack_escape, _unpack_lead
 from redundancy.kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
 from tests.robots import robot_named
 

@@ -16,9 +16,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
-from .compiled import NOT_RUN, packed_cycle, packed_execute, scratch_size
 from .lead import FOLLOWING
 from .output import CycleOutput
+from .packed import NOT_RUN, packed_cycle, packed_execute, scratch_size
 from .reference import SWIVEL_MARGIN, ReferenceCycle
 from .workspace import (
     COLLISION,
@@ -168,7 +168,7 @@ class CompiledCycle(ReferenceCycle):
 
     def _execute_fused(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any) -> CycleOutput | None:
         """:meth:`execute` of the compiled implementation in one kernel call
-        (:func:`.compiled.packed_execute`: input check, continuity base, cycle, the command
+        (:func:`.packed.packed_execute`: input check, continuity base, cycle, the command
         remembered, the stall detector), the same steps in the same order as the general path
         below; None (nothing changed) when that path must run: an escape under way (its
         monitor works around the cycle), inputs that are not plain float arrays of the right

@@ -27,12 +27,12 @@ from ..model.ports import (
     validate_hg_matrix,
 )
 from . import service_forms
-from .compiled import packed_values
 from .compiled_cycle import CompiledCycle
 from .config import CoreConfig
 from .escape import EscapeMonitor
 from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
 from .output import CycleOutput
+from .packed import packed_values
 from .plan import CyclePlan, make_plan
 from .service_state import saved_calls
 from .types import (

@@ -477,10 +477,10 @@ def collision_distances(
     (≥ ``influence``), so the smallest distance and every distance below ``influence`` are
     exact."""
     scratch = np.empty(48)
-    return _distances(
+    return int(_distances(
         oMi, joint, local, kind, param, bound, pairs, influence, world, dist, wa, wb, normal,
         scratch,
-    )  # fmt: skip
+    ))  # fmt: skip
 
 
 @njit(cache=True)
