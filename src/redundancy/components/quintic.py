@@ -23,7 +23,7 @@ segment is clamped: before the start it is ``(p0, v0, a0)``, after the end exact
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -73,6 +73,13 @@ class Quintic:
     coefficients: FloatArray
     duration: float
     end: tuple[FloatArray, FloatArray, FloatArray]
+    _columns: tuple[tuple[float, ...], ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # each component's six coefficients as Python floats: :meth:`position` evaluates a
+        # few components faster in floats than NumPy does on arrays of three, and the same
+        # IEEE operations in the same order give the same numbers
+        object.__setattr__(self, "_columns", tuple(map(tuple, self.coefficients.T.tolist())))
 
     @classmethod
     def between(
@@ -140,10 +147,13 @@ class Quintic:
         """``p`` only, at ``tau`` seconds after the start (clamped as :meth:`evaluate`)."""
         if tau >= self.duration:
             return self.end[0].copy()
-        t = max(tau, 0.0)
-        c = self.coefficients
-        p: FloatArray = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))))
-        return p
+        t = float(max(tau, 0.0))
+        return np.array(
+            [
+                c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * c5))))
+                for c0, c1, c2, c3, c4, c5 in self._columns
+            ]
+        )
 
     def done(self, tau: float) -> bool:
         """Whether the segment has ended at ``tau`` seconds after its start."""

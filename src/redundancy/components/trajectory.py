@@ -135,8 +135,10 @@ class TrajectoryCalculation(Component):
         self.generator: TrajectoryGenerator | None = None
         """The pure core, once the current values are captured (``None`` before)."""
         self._started_at: float | None = None  # the cycle both current values had come
-        self._current_poses: FloatArray | None = None
-        self._current_axes: FloatArray | None = None
+        self._current_poses_value: TimedDoubleSeq | None = None  # port units, converted
+        self._current_axes_value: TimedDoubleSeq | None = None  # when needed (a rebase)
+        self._settled: tuple[TrajectoryGenerator, int, tuple[float, ...], tuple[float, ...]] | None
+        self._settled = None  # the references while the generator is settled (below)
         self._hands: list[_HandTarget] = []
         self._axes: list[_AxisTarget] = []
         self._groups: list[AxisGroup] = []
@@ -175,8 +177,9 @@ class TrajectoryCalculation(Component):
     def on_activated(self) -> None:
         self.generator = None
         self._started_at = None
-        self._current_poses = None
-        self._current_axes = None
+        self._current_poses_value = None
+        self._current_axes_value = None
+        self._settled = None
 
     # ---------------------------------------------------------------------- cycle
     def on_execute(self, now: float) -> None:
@@ -189,14 +192,38 @@ class TrajectoryCalculation(Component):
                 self._hand_target(generator, hand, now)
             for axes in self._axes:
                 self._axis_target(generator, axes, now)
-            poses, axes_si = generator.sample(now)
-            self.xyzR_ref_out.write(
-                TimedDoubleSeq(now, poses_to_port(self._layout_poses_out, poses)), now
-            )
-            self.redun_ref_out.write(
-                TimedDoubleSeq(now, from_si(self._layout_axes_out, axes_si)), now
-            )
+            poses, axes = self._references(generator, now)
+            self.xyzR_ref_out.write(TimedDoubleSeq.of_floats(now, poses), now)
+            self.redun_ref_out.write(TimedDoubleSeq.of_floats(now, axes), now)
             self.plan_flag_out.write(TimedDoubleSeq.of(now, now - self._started_at), now)
+
+    def _references(
+        self, generator: TrajectoryGenerator, now: float
+    ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The port values of the generator's sample at ``now`` (poses, axes). While no channel
+        moves they do not change until the generator does (its ``revision``): the values of the
+        first settled cycle are kept and given again."""
+        settled = generator.settled(now)
+        kept = self._settled
+        if settled and kept is not None and kept[0] is generator and kept[1] == generator.revision:
+            return kept[2], kept[3]
+        poses_si, axes_si = generator.sample(now)
+        poses = tuple(poses_to_port(self._layout_poses_out, poses_si).tolist())
+        axes = tuple(from_si(self._layout_axes_out, axes_si).tolist())
+        self._settled = (generator, generator.revision, poses, axes) if settled else None
+        return poses, axes
+
+    @property
+    def _current_poses(self) -> FloatArray | None:
+        """The newest valid current poses (SI, ``(k, 4, 4)``), ``None`` before any."""
+        value = self._current_poses_value
+        return None if value is None else poses_from_port(self._layout_poses_cur, value)
+
+    @property
+    def _current_axes(self) -> FloatArray | None:
+        """The newest valid current redundant axes (SI), ``None`` before any."""
+        value = self._current_axes_value
+        return None if value is None else to_si(self._layout_axes_cur, value)
 
     def _capture(self) -> None:
         """Keep the newest valid current values; when both have arrived once, they become the
@@ -204,18 +231,14 @@ class TrajectoryCalculation(Component):
         gets a new target."""
         poses = self._valid(self.xyzR_cur_in, self._layout_poses_cur, "current value")
         if poses is not None:
-            self._current_poses = poses_from_port(self._layout_poses_cur, poses)
+            self._current_poses_value = poses
         axes = self._valid(self.redun_cur_in, self._layout_axes_cur, "current value")
         if axes is not None:
-            self._current_axes = to_si(self._layout_axes_cur, axes)
-        if (
-            self.generator is None
-            and self._current_poses is not None
-            and (self._current_axes is not None)
-        ):
-            self.generator = TrajectoryGenerator(
-                self._current_poses, self._current_axes, self._groups
-            )
+            self._current_axes_value = axes
+        if self.generator is None:
+            current_poses, current_axes = self._current_poses, self._current_axes
+            if current_poses is not None and current_axes is not None:
+                self.generator = TrajectoryGenerator(current_poses, current_axes, self._groups)
 
     def _valid(
         self, port: InPort[TimedDoubleSeq], layout: PortLayout, what: str
@@ -261,8 +284,9 @@ class TrajectoryCalculation(Component):
         transform, time = final_target_to_pose(hand.layout, value)
         duration = self._duration(hand.port.name, time)
         if duration is not None:
-            if self._current_poses is not None:
-                generator.rebase_pose(now, hand.pose, self._current_poses[hand.pose])
+            current = self._current_poses
+            if current is not None:
+                generator.rebase_pose(now, hand.pose, current[hand.pose])
             generator.retarget_pose(now, hand.pose, transform, duration)
 
     def _axis_target(self, generator: TrajectoryGenerator, axes: _AxisTarget, now: float) -> None:
@@ -272,8 +296,9 @@ class TrajectoryCalculation(Component):
         si = to_si(axes.layout, value)
         duration = self._duration(axes.port.name, float(si[axes.layout.index("time")]))
         if duration is not None:
-            if self._current_axes is not None:
-                generator.rebase_axes(now, axes.group, self._current_axes)
+            current = self._current_axes
+            if current is not None:
+                generator.rebase_axes(now, axes.group, current)
             generator.retarget_axes(now, axes.group, si[axes.values], duration)
 
 

@@ -166,6 +166,9 @@ class TrajectoryGenerator:
         self._rotations = [RotationChannel(T[:3, :3]) for T in transforms]
         self._axes = np.array(axes, dtype=np.float64, ndmin=1)
         self.groups: tuple[AxisGroup, ...] = tuple(groups)
+        self.revision = 0
+        """Counts the changes of any segment or held value (a retarget, a rebase): while it
+        stays the same and :meth:`settled` holds, :meth:`sample` returns the same values."""
         self._group_channels: list[tuple[IndexArray, IndexArray, LinearChannel]] = []
         for group in self.groups:
             index = np.array(group.indices, dtype=np.intp)
@@ -178,12 +181,23 @@ class TrajectoryGenerator:
     def n_poses(self) -> int:
         return len(self._positions)
 
+    def settled(self, now: float) -> bool:
+        """Whether no channel is moving at ``now``: every segment has ended (or none was
+        started), so :meth:`sample` gives the same values at every later time until the next
+        change (:attr:`revision`)."""
+        return not (
+            any(channel.moving(now) for channel in self._positions)
+            or any(channel.moving(now) for channel in self._rotations)
+            or any(channel.moving(now) for _, _, channel in self._group_channels)
+        )
+
     def retarget_pose(self, now: float, k: int, target: npt.ArrayLike, duration: float) -> None:
         """Move pose ``k`` to ``target`` (4×4, metres) in ``duration`` seconds from ``now``:
         position and rotation with the same start and duration."""
         T = np.asarray(target, dtype=np.float64)
         if T.shape != (4, 4):
             raise ValueError(f"pose target: expected shape (4, 4), got {T.shape}")
+        self.revision += 1
         self._positions[k].retarget(now, T[:3, 3], duration)
         self._rotations[k].retarget(now, T[:3, :3], duration)
 
@@ -194,6 +208,7 @@ class TrajectoryGenerator:
         if self._positions[k].moving(now) or self._rotations[k].moving(now):
             return False
         T = np.asarray(current, dtype=np.float64)
+        self.revision += 1
         self._positions[k] = LinearChannel(T[:3, 3])
         self._rotations[k] = RotationChannel(T[:3, :3])
         return True
@@ -205,6 +220,7 @@ class TrajectoryGenerator:
         if channel.moving(now):
             return False
         values = np.asarray(current, dtype=np.float64)
+        self.revision += 1
         self._group_channels[group] = (index, moving, LinearChannel(values[moving]))
         return True
 
@@ -219,6 +235,7 @@ class TrajectoryGenerator:
                 f"got shape {target.shape}"
             )
         passthrough = np.array(self.groups[group].passthrough, dtype=bool)
+        self.revision += 1
         channel.retarget(now, target[~passthrough], duration)
         self._axes[index[passthrough]] = target[passthrough]
 

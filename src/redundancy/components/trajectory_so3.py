@@ -112,10 +112,21 @@ def exp_so3(r: npt.ArrayLike) -> FloatArray:
     """The rotation matrix of the rotation vector ``r`` [rad] (Rodrigues' formula)."""
     v = np.asarray(r, dtype=np.float64)
     theta = float(np.linalg.norm(v))
-    K = hat(v)
+    x, y, z = v.tolist()
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])  # hat(v)
     # sin θ / θ
     sinc = _series(theta * theta, 1, False) if theta < _SERIES_BELOW else math.sin(theta) / theta
-    result: FloatArray = np.eye(3) + sinc * K + _a(theta) * (K @ K)
+    a = _a(theta)
+    # I + sinc K + a K²: K² by NumPy (its BLAS rounding), the rest element by element in
+    # floats, the same operations in the same order as on the arrays
+    (k00, k01, k02), (k10, k11, k12), (k20, k21, k22) = (K @ K).tolist()
+    result: FloatArray = np.array(
+        [
+            [1.0 + sinc * 0.0 + a * k00, 0.0 + sinc * -z + a * k01, 0.0 + sinc * y + a * k02],
+            [0.0 + sinc * z + a * k10, 1.0 + sinc * 0.0 + a * k11, 0.0 + sinc * -x + a * k12],
+            [0.0 + sinc * -y + a * k20, 0.0 + sinc * x + a * k21, 1.0 + sinc * 0.0 + a * k22],
+        ]
+    )
     return result
 
 
