@@ -143,10 +143,10 @@ class OmniDrive:
         """Wheel-angle increments [rad], shape ``(n_wheels,)``, that move the vehicle from
         ``pose_from`` to ``pose_to`` (odometry frame: x, y [m], θ [rad]) in one step, with the
         body displacement taken at the midpoint heading (see the module documentation)."""
-        start = _pose(pose_from, "pose_from")
-        end = _pose(pose_to, "pose_to")
-        dx, dy, dtheta = end - start
-        heading = start[2] + 0.5 * dtheta
+        x0, y0, t0 = _pose(pose_from, "pose_from").tolist()
+        x1, y1, t1 = _pose(pose_to, "pose_to").tolist()
+        dx, dy, dtheta = x1 - x0, y1 - y0, t1 - t0  # in floats: the same as on the arrays
+        heading = t0 + 0.5 * dtheta
         c, s = math.cos(heading), math.sin(heading)
         body = np.array([c * dx + s * dy, -s * dx + c * dy, dtheta])
         result: FloatArray = self.jacobian @ body
@@ -156,9 +156,9 @@ class OmniDrive:
         """The pose (x, y [m], θ [rad], odometry frame) reached from ``pose`` after the wheels
         turned by ``wheel_increments`` [rad]: the exact inverse of :meth:`wheel_increments`
         (least squares when the increments are not consistent, i.e. the wheels slipped)."""
-        start = _pose(pose, "pose")
-        bx, by, dtheta = self.body_twist(wheel_increments)
-        heading = start[2] + 0.5 * dtheta
+        x0, y0, t0 = _pose(pose, "pose").tolist()
+        bx, by, dtheta = self.body_twist(wheel_increments).tolist()
+        heading = t0 + 0.5 * dtheta
         c, s = math.cos(heading), math.sin(heading)
-        result: FloatArray = start + np.array([c * bx - s * by, s * bx + c * by, dtheta])
-        return result
+        # in floats: the same operations as ``start + [c bx − s by, s bx + c by, δθ]``
+        return np.array([x0 + (c * bx - s * by), y0 + (s * bx + c * by), t0 + dtheta])
