@@ -111,7 +111,7 @@ def _db_over_theta(theta: float) -> float:
 def exp_so3(r: npt.ArrayLike) -> FloatArray:
     """The rotation matrix of the rotation vector ``r`` [rad] (Rodrigues' formula)."""
     v = np.asarray(r, dtype=np.float64)
-    theta = float(np.linalg.norm(v))
+    theta = math.sqrt(float(v.dot(v)))  # what np.linalg.norm computes for a vector
     x, y, z = v.tolist()
     K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])  # hat(v)
     # sin θ / θ
