@@ -224,10 +224,7 @@ class SmartPalController(Component):
         self._last_time = now
         output = core.command(target, dt)
         result = (output.q, output.dq, output.ddq)
-        # a finite sum has only finite terms (NaN and ±Inf propagate); an overflowing sum of
-        # finite terms takes the element-wise check
-        total = float(output.q.sum() + output.dq.sum() + output.ddq.sum())
-        if math.isfinite(total) or all(np.isfinite(a).all() for a in result):
+        if all(np.isfinite(a).all() for a in result):
             self._last_output = result
             return result
         self.logger.warning("%s: non-finite targets: the last ones are kept", self.name)

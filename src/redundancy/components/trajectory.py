@@ -106,6 +106,22 @@ class _AxisTarget:
     values: npt.NDArray[np.intp]  # positions of the target values in the port (all but time)
 
 
+class _Kept:
+    """Port values of a settled generator's references, and which generator state they are."""
+
+    __slots__ = ("generator", "revision", "values")
+
+    def __init__(
+        self, generator: TrajectoryGenerator, revision: int, values: tuple[float, ...]
+    ) -> None:
+        self.generator = generator
+        self.revision = revision
+        self.values = values
+
+    def valid(self, generator: TrajectoryGenerator, revision: int) -> bool:
+        return self.generator is generator and self.revision == revision
+
+
 @register_component(COMPONENT)
 class TrajectoryCalculation(Component):
     """Quintic interpolation from the current references to each new final target (module
@@ -137,8 +153,8 @@ class TrajectoryCalculation(Component):
         self._started_at: float | None = None  # the cycle both current values had come
         self._current_poses_value: TimedDoubleSeq | None = None  # port units, converted
         self._current_axes_value: TimedDoubleSeq | None = None  # when needed (a rebase)
-        self._settled: tuple[TrajectoryGenerator, int, tuple[float, ...], tuple[float, ...]] | None
-        self._settled = None  # the references while the generator is settled (below)
+        self._kept_poses: _Kept | None = None  # the references while they are settled
+        self._kept_axes: _Kept | None = None  # (``_references``)
         self._hands: list[_HandTarget] = []
         self._axes: list[_AxisTarget] = []
         self._groups: list[AxisGroup] = []
@@ -179,7 +195,7 @@ class TrajectoryCalculation(Component):
         self._started_at = None
         self._current_poses_value = None
         self._current_axes_value = None
-        self._settled = None
+        self._kept_poses = self._kept_axes = None
 
     # ---------------------------------------------------------------------- cycle
     def on_execute(self, now: float) -> None:
@@ -200,17 +216,27 @@ class TrajectoryCalculation(Component):
     def _references(
         self, generator: TrajectoryGenerator, now: float
     ) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """The port values of the generator's sample at ``now`` (poses, axes). While no channel
-        moves they do not change until the generator does (its ``revision``): the values of the
-        first settled cycle are kept and given again."""
-        settled = generator.settled(now)
-        kept = self._settled
-        if settled and kept is not None and kept[0] is generator and kept[1] == generator.revision:
-            return kept[2], kept[3]
-        poses_si, axes_si = generator.sample(now)
-        poses = tuple(poses_to_port(self._layout_poses_out, poses_si).tolist())
-        axes = tuple(from_si(self._layout_axes_out, axes_si).tolist())
-        self._settled = (generator, generator.revision, poses, axes) if settled else None
+        """The port values of the generator's sample at ``now`` (poses, axes). While no pose
+        (axis) moves they do not change until the generator's poses (axes) do (its
+        ``pose_revision``, ``axes_revision``): the values of the first settled cycle are kept
+        and given again."""
+        kept = self._kept_poses
+        revision = generator.pose_revision
+        if kept is not None and kept.valid(generator, revision) and generator.poses_settled(now):
+            poses = kept.values
+        else:
+            si = generator.sample_poses(now)
+            poses = tuple(poses_to_port(self._layout_poses_out, si).tolist())
+            settled = generator.poses_settled(now)
+            self._kept_poses = _Kept(generator, revision, poses) if settled else None
+        kept = self._kept_axes
+        revision = generator.axes_revision
+        if kept is not None and kept.valid(generator, revision) and generator.axes_settled(now):
+            axes = kept.values
+        else:
+            axes = tuple(from_si(self._layout_axes_out, generator.sample_axes(now)).tolist())
+            settled = generator.axes_settled(now)
+            self._kept_axes = _Kept(generator, revision, axes) if settled else None
         return poses, axes
 
     @property

@@ -166,9 +166,12 @@ class TrajectoryGenerator:
         self._rotations = [RotationChannel(T[:3, :3]) for T in transforms]
         self._axes = np.array(axes, dtype=np.float64, ndmin=1)
         self.groups: tuple[AxisGroup, ...] = tuple(groups)
-        self.revision = 0
-        """Counts the changes of any segment or held value (a retarget, a rebase): while it
-        stays the same and :meth:`settled` holds, :meth:`sample` returns the same values."""
+        self.pose_revision = 0
+        """Counts the changes of the poses' segments or held values (a retarget, a rebase):
+        while it stays the same and :meth:`poses_settled` holds, :meth:`sample_poses` returns
+        the same values."""
+        self.axes_revision = 0
+        """The same for the axes (:meth:`axes_settled`, :meth:`sample_axes`)."""
         self._group_channels: list[tuple[IndexArray, IndexArray, LinearChannel]] = []
         for group in self.groups:
             index = np.array(group.indices, dtype=np.intp)
@@ -181,15 +184,19 @@ class TrajectoryGenerator:
     def n_poses(self) -> int:
         return len(self._positions)
 
-    def settled(self, now: float) -> bool:
-        """Whether no channel is moving at ``now``: every segment has ended (or none was
-        started), so :meth:`sample` gives the same values at every later time until the next
-        change (:attr:`revision`)."""
+    def poses_settled(self, now: float) -> bool:
+        """Whether no pose is moving at ``now``: every segment has ended (or none was started),
+        so :meth:`sample_poses` gives the same values at every later time until the next change
+        (:attr:`pose_revision`)."""
         return not (
             any(channel.moving(now) for channel in self._positions)
             or any(channel.moving(now) for channel in self._rotations)
-            or any(channel.moving(now) for _, _, channel in self._group_channels)
         )
+
+    def axes_settled(self, now: float) -> bool:
+        """Whether no axis is moving at ``now`` (as :meth:`poses_settled`, for
+        :meth:`sample_axes` and :attr:`axes_revision`)."""
+        return not any(channel.moving(now) for _, _, channel in self._group_channels)
 
     def retarget_pose(self, now: float, k: int, target: npt.ArrayLike, duration: float) -> None:
         """Move pose ``k`` to ``target`` (4×4, metres) in ``duration`` seconds from ``now``:
@@ -197,7 +204,7 @@ class TrajectoryGenerator:
         T = np.asarray(target, dtype=np.float64)
         if T.shape != (4, 4):
             raise ValueError(f"pose target: expected shape (4, 4), got {T.shape}")
-        self.revision += 1
+        self.pose_revision += 1
         self._positions[k].retarget(now, T[:3, 3], duration)
         self._rotations[k].retarget(now, T[:3, :3], duration)
 
@@ -208,7 +215,7 @@ class TrajectoryGenerator:
         if self._positions[k].moving(now) or self._rotations[k].moving(now):
             return False
         T = np.asarray(current, dtype=np.float64)
-        self.revision += 1
+        self.pose_revision += 1
         self._positions[k] = LinearChannel(T[:3, 3])
         self._rotations[k] = RotationChannel(T[:3, :3])
         return True
@@ -220,7 +227,7 @@ class TrajectoryGenerator:
         if channel.moving(now):
             return False
         values = np.asarray(current, dtype=np.float64)
-        self.revision += 1
+        self.axes_revision += 1
         self._group_channels[group] = (index, moving, LinearChannel(values[moving]))
         return True
 
@@ -235,18 +242,26 @@ class TrajectoryGenerator:
                 f"got shape {target.shape}"
             )
         passthrough = np.array(self.groups[group].passthrough, dtype=bool)
-        self.revision += 1
+        self.axes_revision += 1
         channel.retarget(now, target[~passthrough], duration)
         self._axes[index[passthrough]] = target[passthrough]
 
     def sample(self, now: float) -> tuple[FloatArray, FloatArray]:
         """The references at ``now``: poses ``(k, 4, 4)`` and axes ``(n,)`` (new arrays)."""
+        return self.sample_poses(now), self.sample_axes(now)
+
+    def sample_poses(self, now: float) -> FloatArray:
+        """The pose references at ``now``, shape ``(k, 4, 4)`` (a new array)."""
         poses = np.zeros((self.n_poses, 4, 4))
         for k in range(self.n_poses):
             poses[k, :3, :3] = self._rotations[k].rotation(now)
             poses[k, :3, 3] = self._positions[k].value(now)
             poses[k, 3, 3] = 1.0
+        return poses
+
+    def sample_axes(self, now: float) -> FloatArray:
+        """The axes references at ``now``, shape ``(n,)`` (a new array)."""
         axes = self._axes.copy()
         for _, moving, channel in self._group_channels:
             axes[moving] = channel.value(now)
-        return poses, axes
+        return axes
