@@ -138,9 +138,12 @@ class _Probe:
         def timed_step() -> None:
             if not self._engine_wrapped:
                 self._wrap_engine()
+            observed, logged = len(s.observer), len(s.log)
             t0 = clock()
             step()
-            s.step.append(clock() - t0)
+            elapsed = clock() - t0
+            # the step listeners run inside the step (its end): their time is not the system's
+            s.step.append(elapsed - sum(s.observer[observed:]) - sum(s.log[logged:]))
             if len(self._engine_calls) >= self.block:
                 self._replay()
 
