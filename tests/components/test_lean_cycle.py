@@ -109,6 +109,9 @@ def test_omni_odometry_step_and_increments_bit_for_bit() -> None:
         assert np.array_equal(
             drive.wheel_increments(pose, to), increments_reference(drive, pose, to)
         )
+        floats = drive.step_pose(*as_tuple, wheels)
+        assert all(type(v) is float for v in floats)
+        assert np.array_equal(np.array(floats), integrate_reference(drive, pose, wheels))
     with pytest.raises(ValueError, match="expected a pose"):
         drive.integrate([0.0, 0.0], np.zeros(drive.n_wheels))
 

@@ -295,7 +295,8 @@ class SimulatorComponent(Component):
             self.vehicle_pose = engine.vehicle_pose()
         self.q_cur_out.write(TimedDoubleSeq(now, engine.q_cur()), now)
         x, y, theta = self.vehicle_pose
-        self.vehicle_out.write(TimedDoubleSeq.of(now, x * 1e3, y * 1e3, math.degrees(theta)), now)
+        vehicle = (float(x * 1e3), float(y * 1e3), math.degrees(theta))  # Python floats
+        self.vehicle_out.write(TimedDoubleSeq.of_floats(now, vehicle), now)
         for hook in self._hooks:
             hook(now)
 
@@ -341,7 +342,7 @@ class SimulatorComponent(Component):
             return  # at rest and staying there: the engine has this pose already
         self._wheel_ref = wheels
         x0, y0, t0 = self.vehicle_pose
-        x, y, theta = drive.integrate(self.vehicle_pose, increments).tolist()
+        x, y, theta = drive.step_pose(float(x0), float(y0), float(t0), increments)
         rate = 1.0 / self.period_s
         vx, vy, w = (x - x0) * rate, (y - y0) * rate, (theta - t0) * rate
         ux, uy, uw = self._velocity

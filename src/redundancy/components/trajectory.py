@@ -211,7 +211,8 @@ class TrajectoryCalculation(Component):
             poses, axes = self._references(generator, now)
             self.xyzR_ref_out.write(TimedDoubleSeq.of_floats(now, poses), now)
             self.redun_ref_out.write(TimedDoubleSeq.of_floats(now, axes), now)
-            self.plan_flag_out.write(TimedDoubleSeq.of(now, now - self._started_at), now)
+            flag = (float(now - self._started_at),)
+            self.plan_flag_out.write(TimedDoubleSeq.of_floats(now, flag), now)
 
     def _references(
         self, generator: TrajectoryGenerator, now: float

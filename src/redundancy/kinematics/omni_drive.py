@@ -157,8 +157,15 @@ class OmniDrive:
         turned by ``wheel_increments`` [rad]: the exact inverse of :meth:`wheel_increments`
         (least squares when the increments are not consistent, i.e. the wheels slipped)."""
         x0, y0, t0 = _pose(pose, "pose").tolist()
+        return np.array(self.step_pose(x0, y0, t0, wheel_increments))
+
+    def step_pose(
+        self, x: float, y: float, theta: float, wheel_increments: npt.ArrayLike
+    ) -> tuple[float, float, float]:
+        """:meth:`integrate` from the pose ``x``, ``y`` [m], ``theta`` [rad] given as floats,
+        the pose reached as floats (the same numbers)."""
         bx, by, dtheta = self.body_twist(wheel_increments).tolist()
-        heading = t0 + 0.5 * dtheta
+        heading = theta + 0.5 * dtheta
         c, s = math.cos(heading), math.sin(heading)
         # in floats: the same operations as ``start + [c bx − s by, s bx + c by, δθ]``
-        return np.array([x0 + (c * bx - s * by), y0 + (s * bx + c * by), t0 + dtheta])
+        return x + (c * bx - s * by), y + (s * bx + c * by), theta + dtheta

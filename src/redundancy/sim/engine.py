@@ -145,6 +145,9 @@ class Simulator:
         )
         real_of = [i for i, rj in enumerate(self.joints.real) for _ in rj.urdf_joints]
         self._n_robot = len(real_of)
+        self._robot_qadr = self._qadr[: self._n_robot]  # the robot's driven joints in qpos
+        self._vehicle_qadr = self._qadr[self._n_robot :]  # the vehicle's x, y, θ in qpos
+        self._vehicle_vadr = self._vadr[self._n_robot :]  # and in qvel
         self._real_of = np.array(real_of, dtype=np.intp)
         self._real_count = np.bincount(self._real_of, minlength=n_real).astype(np.float64)
         limited = model.jnt_limited[jids].astype(bool)
@@ -246,8 +249,8 @@ class Simulator:
         self._vehicle_vel[:] = state[3:6]
         self._vehicle_acc[:] = state[6:9]
         if self.mode == "high_gain":
-            self.data.qpos[self._qadr[self._n_robot :]] = self._vehicle
-            self.data.qvel[self._vadr[self._n_robot :]] = self._vehicle_vel
+            self.data.qpos[self._vehicle_qadr] = self._vehicle
+            self.data.qvel[self._vehicle_vadr] = self._vehicle_vel
             self._dirty = True
 
     def vehicle_pose(self) -> tuple[float, float, float]:
@@ -261,7 +264,7 @@ class Simulator:
     def q_cur(self) -> FloatArray:
         """The current real-model joint values [rad, m] (a slot of several joints: their
         mean, e.g. SmartPal5's gripper)."""
-        q = self.data.qpos[self._qadr[: self._n_robot]]
+        q = self.data.qpos[self._robot_qadr]
         return np.bincount(self._real_of, weights=q, minlength=self.n_real) / self._real_count
 
     def dq_cur(self) -> FloatArray:
