@@ -262,6 +262,10 @@ class ObservedCore(RedundancySolutionCore):
         return reply
 
 
+_StateBlock = tuple["InPort[Any] | None", "OutPort[Any] | None", int, tuple[float, ...]]
+"""A ``state_out`` block's source (an in-port or an out-port), its size and its NaN filler."""
+
+
 @register_component(ComponentType.CORE)
 class RedundancySolutionCoreComponent(Component):
     """The redundancy module as a component (see the module documentation).
@@ -339,6 +343,9 @@ class RedundancySolutionCoreComponent(Component):
         self._state_missing = {name: (math.nan,) * n for name, n in self._state_sizes.items()}
         self._placeholder = self._placeholder_targets()
         self._link_index = {link: float(k) for k, link in enumerate(core.robot.collision.links)}
+        self._state_plan: tuple[_StateBlock, ...] | None = None
+        """``_state_sources`` with their block sizes and NaN fillers (made at the first
+        ``state_out`` of this robot)."""
 
     def configure(self, values: Mapping[str, object]) -> None:
         """As :meth:`Component.configure`; a new ``robot`` builds the core of that robot now
@@ -483,7 +490,7 @@ class RedundancySolutionCoreComponent(Component):
             float(core.config_calls),
             float(rejected),
             float(stale),
-            float(sum(port.refused for port in self._in_ports_guarded)),
+            float(self._refused()),
             frame.x * 1e3,
             frame.y * 1e3,
             math.degrees(frame.theta),
@@ -491,19 +498,31 @@ class RedundancySolutionCoreComponent(Component):
             float(status[1]),
             *self._collision_fields(),
         )
-        for name, source in self._state_sources:
-            if isinstance(source, InPort):
-                sample = source.latest
+        plan = self._state_plan
+        if plan is None:
+            plan = self._state_plan = tuple(
+                (
+                    source if isinstance(source, InPort) else None,
+                    source if isinstance(source, OutPort) else None,
+                    self._state_sizes[name],
+                    self._state_missing[name],
+                )
+                for name, source in self._state_sources
+            )
+        for in_port, out_port, size, missing in plan:
+            if in_port is not None:
+                sample = in_port.latest
                 value = sample.value if sample is not None else None
             else:
-                value = source.last_value
+                value = out_port.last_value if out_port is not None else None
             values = value.data if value is not None else None
-            data += (
-                values
-                if values is not None and len(values) == self._state_sizes[name]
-                else self._state_missing[name]
-            )
+            data += values if values is not None and len(values) == size else missing
         self.state_out.write(TimedDoubleSeq.of_floats(now, data), now)
+
+    def _refused(self) -> int:
+        """Samples the guards of the three inputs have refused so far."""
+        q_cur, xyzR, redun = self._in_ports_guarded
+        return q_cur.refused + xyzR.refused + redun.refused
 
     def _collision_fields(self) -> tuple[float, float, float, float]:
         """min_distance [mm], the closest pair's link indices, collision_limited (0/1)."""

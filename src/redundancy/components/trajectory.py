@@ -208,9 +208,9 @@ class TrajectoryCalculation(Component):
                 self._hand_target(generator, hand, now)
             for axes in self._axes:
                 self._axis_target(generator, axes, now)
-            poses, axes = self._references(generator, now)
-            self.xyzR_ref_out.write(TimedDoubleSeq.of_floats(now, poses), now)
-            self.redun_ref_out.write(TimedDoubleSeq.of_floats(now, axes), now)
+            pose_values, axes_values = self._references(generator, now)
+            self.xyzR_ref_out.write(TimedDoubleSeq.of_floats(now, pose_values), now)
+            self.redun_ref_out.write(TimedDoubleSeq.of_floats(now, axes_values), now)
             flag = (float(now - self._started_at),)
             self.plan_flag_out.write(TimedDoubleSeq.of_floats(now, flag), now)
 
