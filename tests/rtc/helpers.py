@@ -4,17 +4,24 @@ from __future__ import annotations
 
 from typing import Any
 
-from redundancy.rtc import Component, ComponentRegistry, Parameter, RequiredService
+from redundancy.rtc import (
+    Component,
+    ComponentRegistry,
+    Parameter,
+    RequiredService,
+    in_port,
+    out_port,
+)
 
 
 class Counter(Component):
     """Writes 0, 1, 2, … on ``count_out``, one per cycle, stamped with ``now``."""
 
     start = Parameter(int, 0, "first value written")
+    count_out = out_port(int)
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.count_out = self.add_out_port("count_out", int)
         self.next_value = 0
 
     def on_activated(self) -> None:
@@ -28,9 +35,10 @@ class Counter(Component):
 class Collector(Component):
     """Reads ``value_in`` each cycle and keeps (now, value) of every sample it reads."""
 
+    value_in = in_port(int)
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.value_in = self.add_in_port("value_in", int)
         self.seen: list[tuple[float, int]] = []
 
     def on_execute(self, now: float) -> None:

@@ -3,12 +3,17 @@ import logging
 import pytest
 
 from redundancy.rtc import (
+    NEWEST,
     Component,
     ComponentState,
+    ConnectorPolicy,
     LifecycleError,
     Parameter,
     ParameterError,
+    PortDeclaration,
     SteppedExecutionContext,
+    in_port,
+    out_port,
 )
 
 from .helpers import Counter, Journal, Recorder
@@ -195,6 +200,31 @@ def test_ports_are_declared_once_with_valid_names() -> None:
     with pytest.raises(ValueError, match="invalid component name"):
         Counter("my.counter")
     assert counter.count_out.full_name == "c.count_out"
+
+
+def test_class_declared_ports_are_made_per_instance_in_declaration_order() -> None:
+    class Base(Component):
+        a_in = in_port(float)
+        b_out = out_port(int)
+
+    class Derived(Base):
+        c_in = in_port(str, ConnectorPolicy.fifo(4))
+        b_out = out_port(int)  # redeclared: keeps its place
+        gone_in = in_port(float)
+
+    class Pruned(Derived):
+        gone_in = None  # type: ignore[assignment]  # no longer a port
+
+    one, two = Derived("one"), Derived("two")
+    assert one.port_names() == ["a_in", "c_in", "gone_in", "b_out"]
+    assert one.a_in is one.in_ports["a_in"] and one.b_out is one.out_ports["b_out"]
+    assert one.a_in is not two.a_in  # each instance its own port
+    assert one.c_in.full_name == "one.c_in" and one.c_in.value_type is str
+    assert one.c_in.policy == ConnectorPolicy.fifo(4) and one.a_in.policy == NEWEST
+    assert isinstance(Derived.a_in, PortDeclaration) and Derived.a_in.name == "a_in"
+    assert "gone_in" not in Pruned("p").port_names()
+    with pytest.raises(ValueError, match="already has a port named 'a_in'"):
+        one.add_out_port("a_in", float)
 
 
 def test_a_live_clock_reads_its_source_and_ignores_writes() -> None:

@@ -56,7 +56,7 @@ from typing import Any
 import numpy as np
 
 from redundancy.arrays import FloatArray
-from redundancy.rtc import TimedDoubleSeq
+from redundancy.rtc import TimedDoubleSeq, in_port, out_port
 
 from ..model import DEFAULT_ROBOT, RobotDescription, load_robot
 from ..model.ports import PortLayout, from_si, to_si, validate
@@ -112,14 +112,15 @@ class SmartPalController(Component):
     gripper_deg = Parameter(float, 0.0, "gripper target, deg (the virtual model has no gripper)")
     max_age_s = max_age_parameter("an input older than this is stale")
 
+    q_cur_in = in_port(TimedDoubleSeq)
+    q_arm_ref_in = in_port(TimedDoubleSeq)
+    q_ref_out = out_port(TimedDoubleSeq)
+    dq_ref_out = out_port(TimedDoubleSeq)
+    ddq_ref_out = out_port(TimedDoubleSeq)
+    q_cur_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.q_cur_in = self.add_in_port("q_cur_in", TimedDoubleSeq)
-        self.q_arm_ref_in = self.add_in_port("q_arm_ref_in", TimedDoubleSeq)
-        self.q_ref_out = self.add_out_port("q_ref_out", TimedDoubleSeq)
-        self.dq_ref_out = self.add_out_port("dq_ref_out", TimedDoubleSeq)
-        self.ddq_ref_out = self.add_out_port("ddq_ref_out", TimedDoubleSeq)
-        self.q_cur_out = self.add_out_port("q_cur_out", TimedDoubleSeq)
         self.core: ControllerCore | None = None
         """The pure core (built at initialisation, rebuilt at each activation)."""
         self._q_cur_virtual: FloatArray | None = None

@@ -104,6 +104,8 @@ from redundancy.rtc import (
     Parameter,
     ParameterError,
     TimedDoubleSeq,
+    in_port,
+    out_port,
     register_component,
 )
 
@@ -291,16 +293,17 @@ class RedundancySolutionCoreComponent(Component):
         "(a restarted process continues the configuration); empty: off",
     )
 
+    q_cur_in = in_port(TimedDoubleSeq)
+    xyzR_in = in_port(TimedDoubleSeq)
+    redun_ref_in = in_port(TimedDoubleSeq)
+    q_ref_out = out_port(TimedDoubleSeq)
+    xyzR_out = out_port(TimedDoubleSeq)
+    redun_cur_out = out_port(TimedDoubleSeq)
+    status_out = out_port(TimedDoubleSeq)
+    state_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.q_cur_in = self.add_in_port("q_cur_in", TimedDoubleSeq)
-        self.xyzR_in = self.add_in_port("xyzR_in", TimedDoubleSeq)
-        self.redun_ref_in = self.add_in_port("redun_ref_in", TimedDoubleSeq)
-        self.q_ref_out = self.add_out_port("q_ref_out", TimedDoubleSeq)
-        self.xyzR_out = self.add_out_port("xyzR_out", TimedDoubleSeq)
-        self.redun_cur_out = self.add_out_port("redun_cur_out", TimedDoubleSeq)
-        self.status_out = self.add_out_port("status_out", TimedDoubleSeq)
-        self.state_out = self.add_out_port("state_out", TimedDoubleSeq)
         self.core: ObservedCore = ObservedCore(period=self.period_s)
         self.toRedundancy = self.add_provided_service("toRedundancy", INTERFACE, self.core)
         self._robot_for = self.robot

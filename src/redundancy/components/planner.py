@@ -40,7 +40,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-from redundancy.rtc import TimedDoubleSeq
+from redundancy.rtc import TimedDoubleSeq, in_port, out_port
 
 from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
 from ..model import DEFAULT_ROBOT, load_robot
@@ -128,16 +128,17 @@ class Planner(Component):
         "than SmartPal5: the scenario generated for it)",
     )
 
+    flag_arm_in = in_port(TimedDoubleSeq)
+    plan_rarm_out = out_port(TimedDoubleSeq)
+    plan_larm_out = out_port(TimedDoubleSeq)
+    plan_odv_out = out_port(TimedDoubleSeq)
+    plan_relbow_out = out_port(TimedDoubleSeq)
+    plan_lelbow_out = out_port(TimedDoubleSeq)
+    plan_waist_out = out_port(TimedDoubleSeq)
+    phase_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str = "Planner") -> None:
         super().__init__(name)
-        self.flag_arm_in = self.add_in_port("flag_arm_in", TimedDoubleSeq)
-        self.plan_rarm_out = self.add_out_port("plan_rarm_out", TimedDoubleSeq)
-        self.plan_larm_out = self.add_out_port("plan_larm_out", TimedDoubleSeq)
-        self.plan_odv_out = self.add_out_port("plan_odv_out", TimedDoubleSeq)
-        self.plan_relbow_out = self.add_out_port("plan_relbow_out", TimedDoubleSeq)
-        self.plan_lelbow_out = self.add_out_port("plan_lelbow_out", TimedDoubleSeq)
-        self.plan_waist_out = self.add_out_port("plan_waist_out", TimedDoubleSeq)
-        self.phase_out = self.add_out_port("phase_out", TimedDoubleSeq)
         self.to_redundancy: RequiredService[RedundancyConfig] = self.add_required_service(
             "toRedundancy", "RedundancyConfig"
         )

@@ -61,6 +61,8 @@ from redundancy.rtc import (
     Parameter,
     ParameterError,
     TimedDoubleSeq,
+    in_port,
+    out_port,
     register_component,
 )
 from redundancy.sim import Simulator
@@ -159,13 +161,14 @@ class SimulatorComponent(Component):
     )
     max_age_s = max_age_parameter("a q_ref_in older than this is stale: hold")
 
+    q_ref_in = in_port(TimedDoubleSeq)
+    dq_ref_in = in_port(TimedDoubleSeq)
+    ddq_ref_in = in_port(TimedDoubleSeq)
+    q_cur_out = out_port(TimedDoubleSeq)
+    vehicle_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.q_ref_in = self.add_in_port("q_ref_in", TimedDoubleSeq)
-        self.dq_ref_in = self.add_in_port("dq_ref_in", TimedDoubleSeq)
-        self.ddq_ref_in = self.add_in_port("ddq_ref_in", TimedDoubleSeq)
-        self.q_cur_out = self.add_out_port("q_cur_out", TimedDoubleSeq)
-        self.vehicle_out = self.add_out_port("vehicle_out", TimedDoubleSeq)
         self._loaded: dict[str, RobotDescription] = {}
         self._loaded_for = ""
         self._use(self.robot)

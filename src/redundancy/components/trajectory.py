@@ -55,7 +55,7 @@ import numpy as np
 import numpy.typing as npt
 
 from redundancy.arrays import FloatArray
-from redundancy.rtc import TimedDoubleSeq
+from redundancy.rtc import TimedDoubleSeq, in_port, out_port
 
 from ..model import DEFAULT_ROBOT, RobotDescription, SlotKind, load_robot
 from ..model.ports import (
@@ -119,19 +119,20 @@ class TrajectoryCalculation(Component):
         convert=_non_negative,
     )
 
+    xyzR_cur_in = in_port(TimedDoubleSeq)
+    redun_cur_in = in_port(TimedDoubleSeq)
+    xyzR_R_final_in = in_port(TimedDoubleSeq)
+    xyzR_L_final_in = in_port(TimedDoubleSeq)
+    odv_final_in = in_port(TimedDoubleSeq)
+    relbow_final_in = in_port(TimedDoubleSeq)
+    lelbow_final_in = in_port(TimedDoubleSeq)
+    waist_final_in = in_port(TimedDoubleSeq)
+    xyzR_ref_out = out_port(TimedDoubleSeq)
+    redun_ref_out = out_port(TimedDoubleSeq)
+    plan_flag_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.xyzR_cur_in = self.add_in_port("xyzR_cur_in", TimedDoubleSeq)
-        self.redun_cur_in = self.add_in_port("redun_cur_in", TimedDoubleSeq)
-        self.xyzR_R_final_in = self.add_in_port("xyzR_R_final_in", TimedDoubleSeq)
-        self.xyzR_L_final_in = self.add_in_port("xyzR_L_final_in", TimedDoubleSeq)
-        self.odv_final_in = self.add_in_port("odv_final_in", TimedDoubleSeq)
-        self.relbow_final_in = self.add_in_port("relbow_final_in", TimedDoubleSeq)
-        self.lelbow_final_in = self.add_in_port("lelbow_final_in", TimedDoubleSeq)
-        self.waist_final_in = self.add_in_port("waist_final_in", TimedDoubleSeq)
-        self.xyzR_ref_out = self.add_out_port("xyzR_ref_out", TimedDoubleSeq)
-        self.redun_ref_out = self.add_out_port("redun_ref_out", TimedDoubleSeq)
-        self.plan_flag_out = self.add_out_port("plan_flag_out", TimedDoubleSeq)
         self.generator: TrajectoryGenerator | None = None
         """The pure core, once the current values are captured (``None`` before)."""
         self._started_at: float | None = None  # the cycle both current values had come

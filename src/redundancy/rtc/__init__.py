@@ -8,6 +8,8 @@
   in-process transport is the default.
 * :mod:`~redundancy.rtc.component` — the :class:`Component` base class and its lifecycle.
 * :mod:`~redundancy.rtc.parameters` — typed configuration :class:`Parameter` descriptors.
+* :mod:`~redundancy.rtc.port_declarations` — data ports declared on the class
+  (:func:`in_port`, :func:`out_port`).
 * :mod:`~redundancy.rtc.registry` — component type names for system files.
 * :mod:`~redundancy.rtc.system_file`, :mod:`~redundancy.rtc.system` — the YAML system file
   and the :class:`System` built from it.
@@ -37,6 +39,7 @@ from redundancy.rtc.execution import (
 )
 from redundancy.rtc.jitter import CycleSchedule, JitterModel
 from redundancy.rtc.parameters import Parameter
+from redundancy.rtc.port_declarations import PortDeclaration, in_port, out_port
 from redundancy.rtc.ports import NEWEST, Connector, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.registry import ComponentRegistry, default_registry, register_component
 from redundancy.rtc.sample import Sample
@@ -74,6 +77,7 @@ __all__ = [
     "OutPort",
     "Parameter",
     "ParameterError",
+    "PortDeclaration",
     "ProvidedService",
     "RealTimeExecutionContext",
     "RequiredService",
@@ -94,7 +98,9 @@ __all__ = [
     "connect_service",
     "default_registry",
     "disconnect",
+    "in_port",
     "load_system",
+    "out_port",
     "parse_system",
     "read_system_file",
     "register_component",

@@ -17,8 +17,10 @@ execution context calls ``on_error(now)`` on every cycle instead of ``on_execute
 OpenRTM does) until :meth:`Component.reset` succeeds. An exception in ``on_initialize`` is a
 construction failure and propagates.
 
-Ports and service ports are declared in ``__init__`` (after ``super().__init__(name)``), so
-a system can connect them before ``on_initialize`` runs. The constructor of a component
+Data ports are declared on the class (``q_cur_in = in_port(TimedDoubleSeq)``, see
+:mod:`~redundancy.rtc.port_declarations`; the constructor makes them), service ports and
+ports named at run time in ``__init__`` (after ``super().__init__(name)``), so a system can
+connect them before ``on_initialize`` runs. The constructor of a component
 type used from a system file is called as ``cls(name)``.
 """
 
@@ -34,6 +36,7 @@ from typing import Any, TypeVar
 from redundancy.rtc.errors import LifecycleError, ParameterError
 from redundancy.rtc.naming import check_name
 from redundancy.rtc.parameters import Parameter, parameters_of
+from redundancy.rtc.port_declarations import ports_of
 from redundancy.rtc.ports import NEWEST, ConnectorPolicy, InPort, OutPort
 from redundancy.rtc.service import ProvidedService, RequiredService
 
@@ -84,6 +87,8 @@ class Component:
         self._provided: dict[str, ProvidedService[Any]] = {}
         self._required: dict[str, RequiredService[Any]] = {}
         self._on_error_failed = False
+        for declaration in ports_of(type(self)):
+            self._add_port(declaration.make(declaration.name, self.name))
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r}, {self.state.name})"
@@ -94,17 +99,26 @@ class Component:
         if name in self.port_names():
             raise ValueError(f"component {self.name!r} already has a port named {name!r}")
 
+    def _add_port(self, port: InPort[Any] | OutPort[Any]) -> None:
+        """Register a class-declared data port and make it the attribute of its name."""
+        self._check_free(port.name)
+        ports: dict[str, Any] = self._in_ports if isinstance(port, InPort) else self._out_ports
+        ports[port.name] = port
+        setattr(self, port.name, port)
+
     def add_in_port(
         self, name: str, value_type: type[T], policy: ConnectorPolicy = NEWEST
     ) -> InPort[T]:
-        """Declare a data in-port carrying ``value_type``; ``policy`` is its default buffering."""
+        """Declare a data in-port carrying ``value_type``; ``policy`` is its default buffering
+        (for a port whose name is known only at run time; else :func:`in_port` on the class)."""
         self._check_free(name)
         port = InPort(name, value_type, self.name, policy)
         self._in_ports[name] = port
         return port
 
     def add_out_port(self, name: str, value_type: type[T]) -> OutPort[T]:
-        """Declare a data out-port carrying ``value_type``."""
+        """Declare a data out-port carrying ``value_type`` (for a port whose name is known only
+        at run time; else :func:`out_port` on the class)."""
         self._check_free(name)
         port = OutPort(name, value_type, self.name)
         self._out_ports[name] = port

@@ -9,6 +9,9 @@ not starting with a digit (the rule of ROS 2 names). The dot is reserved for
 from __future__ import annotations
 
 import re
+from typing import Any, TypeVar
+
+D = TypeVar("D")
 
 NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -37,6 +40,20 @@ def split_port_path(path: str) -> tuple[str, str]:
     if len(parts) != 2 or not all(is_valid_name(p) for p in parts):
         raise ValueError(f"expected 'Component.port', got {path!r}")
     return parts[0], parts[1]
+
+
+def declared_on(cls: type[Any], kind: type[D]) -> dict[str, D]:
+    """The class attributes of ``cls`` and its bases that are ``kind`` instances, by name:
+    bases first, each class's in declaration order; a name a subclass redefines with something
+    else is dropped (how parameters and ports are declared on a component class)."""
+    found: dict[str, D] = {}
+    for klass in reversed(cls.__mro__):
+        for name, attribute in vars(klass).items():
+            if isinstance(attribute, kind):
+                found[name] = attribute
+            elif name in found:
+                del found[name]
+    return found
 
 
 class OwnedPort:

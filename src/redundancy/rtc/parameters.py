@@ -21,6 +21,7 @@ from collections.abc import Callable
 from typing import Any, Generic, TypeVar, overload
 
 from redundancy.rtc.errors import ParameterError
+from redundancy.rtc.naming import declared_on
 
 T = TypeVar("T")
 
@@ -115,11 +116,4 @@ class Parameter(Generic[T]):
 
 def parameters_of(cls: type[Any]) -> dict[str, Parameter[Any]]:
     """The parameters declared on ``cls`` and its bases, by name, in declaration order."""
-    found: dict[str, Parameter[Any]] = {}
-    for klass in reversed(cls.__mro__):
-        for name, attribute in vars(klass).items():
-            if isinstance(attribute, Parameter):
-                found[name] = attribute
-            elif name in found:
-                del found[name]  # overridden by something that is not a parameter
-    return found
+    return declared_on(cls, Parameter)

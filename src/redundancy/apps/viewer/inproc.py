@@ -60,6 +60,8 @@ from redundancy.rtc import (
     connect,
     connect_service,
     disconnect,
+    in_port,
+    out_port,
 )
 
 from .session import (
@@ -182,19 +184,14 @@ class OperatorComponent(Component):
     core's ``xyzR_in``, ``redun_ref_out`` (8) → ``redun_ref_in``; required service
     ``toRedundancy`` (``RedundancyConfig``)."""
 
+    xyzR_traj_in = in_port(TimedDoubleSeq)
+    redun_traj_in = in_port(TimedDoubleSeq)
+    xyzR_ref_out = out_port(TimedDoubleSeq)
+    redun_ref_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str, robot: RobotDescription) -> None:
         super().__init__(name)
         self.overrides = _Overrides(robot)
-        self.xyzR_traj_in: InPort[TimedDoubleSeq] = self.add_in_port("xyzR_traj_in", TimedDoubleSeq)
-        self.redun_traj_in: InPort[TimedDoubleSeq] = self.add_in_port(
-            "redun_traj_in", TimedDoubleSeq
-        )
-        self.xyzR_ref_out: OutPort[TimedDoubleSeq] = self.add_out_port(
-            "xyzR_ref_out", TimedDoubleSeq
-        )
-        self.redun_ref_out: OutPort[TimedDoubleSeq] = self.add_out_port(
-            "redun_ref_out", TimedDoubleSeq
-        )
         self.to_redundancy: RequiredService[Any] = self.add_required_service(
             "toRedundancy", "RedundancyConfig"
         )
