@@ -274,25 +274,28 @@ class Component:
         self.on_initialize()
         self.state = ComponentState.INACTIVE
 
+    def _transition(
+        self, method: str, source: ComponentState, callback: str, target: ComponentState
+    ) -> None:
+        """``source`` → ``target`` via the callback named ``callback``; a callback that raises
+        moves the component to ERROR (recorded) instead."""
+        self._require(method, source)
+        try:
+            getattr(self, callback)()
+        except Exception as error:
+            self._fail(callback, None, error)
+            return
+        self.state = target
+
     def activate(self) -> None:
         """INACTIVE → ACTIVE via ``on_activated`` (ERROR if it raises)."""
-        self._require("activate", ComponentState.INACTIVE)
-        try:
-            self.on_activated()
-        except Exception as error:
-            self._fail("on_activated", None, error)
-            return
-        self.state = ComponentState.ACTIVE
+        self._transition("activate", ComponentState.INACTIVE, "on_activated", ComponentState.ACTIVE)
 
     def deactivate(self) -> None:
         """ACTIVE → INACTIVE via ``on_deactivated`` (ERROR if it raises)."""
-        self._require("deactivate", ComponentState.ACTIVE)
-        try:
-            self.on_deactivated()
-        except Exception as error:
-            self._fail("on_deactivated", None, error)
-            return
-        self.state = ComponentState.INACTIVE
+        self._transition(
+            "deactivate", ComponentState.ACTIVE, "on_deactivated", ComponentState.INACTIVE
+        )
 
     def execute(self, now: float) -> None:
         """One cycle at time ``now`` (seconds): ``on_execute`` if ACTIVE, ``on_error`` if ERROR.
@@ -316,10 +319,4 @@ class Component:
 
     def reset(self) -> None:
         """ERROR → INACTIVE via ``on_reset`` (stays in ERROR, with a new record, if it raises)."""
-        self._require("reset", ComponentState.ERROR)
-        try:
-            self.on_reset()
-        except Exception as error:
-            self._fail("on_reset", None, error)
-            return
-        self.state = ComponentState.INACTIVE
+        self._transition("reset", ComponentState.ERROR, "on_reset", ComponentState.INACTIVE)
