@@ -512,12 +512,12 @@ class RedundancySolutionCoreComponent(Component):
                 )
                 for name, source in self._state_sources
             )
-        for in_port, out_port, size, missing in plan:
-            if in_port is not None:
-                sample = in_port.latest
+        for reader, writer, size, missing in plan:
+            if reader is not None:
+                sample = reader.latest
                 value = sample.value if sample is not None else None
             else:
-                value = out_port.last_value if out_port is not None else None
+                value = writer.last_value if writer is not None else None
             values = value.data if value is not None else None
             data += values if values is not None and len(values) == size else missing
         self.state_out.write(TimedDoubleSeq.of_floats(now, data), now)
