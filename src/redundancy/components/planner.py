@@ -250,17 +250,14 @@ class Planner(Component):
             phase = phases[self._next]
             self._next += 1
             self._start(phase, t, now)
-        self.phase_out.write(
-            TimedDoubleSeq.of(
-                now,
-                float(self.phase_index),
-                t,
-                1.0 if self.finished else 0.0,
-                float(self.calls),
-                float(len(self.rejected)),
-            ),
-            now,
+        phase_values = (  # Python floats: no conversion needed
+            float(self.phase_index),
+            float(t),
+            1.0 if self.finished else 0.0,
+            float(self.calls),
+            float(len(self.rejected)),
         )
+        self.phase_out.write(TimedDoubleSeq.of_floats(now, phase_values), now)
 
     def _scenario_clock(self, raw: float) -> float:
         """The scenario's time [s] for the trajectory's clock ``raw`` [s]: ``raw`` plus an

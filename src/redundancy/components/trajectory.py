@@ -63,7 +63,6 @@ from ..model.ports import (
     final_target_to_pose,
     from_si,
     poses_from_port,
-    poses_to_port,
     to_si,
     validate,
 )
@@ -170,6 +169,12 @@ class TrajectoryCalculation(Component):
         self._layout_poses_out = ports["xyzR_ref_out"]
         self._layout_axes_out = ports["redun_ref_out"]
         self._layout_flag = ports["plan_flag_out"]
+        out = self._layout_poses_out
+        self._pose_slots = [
+            (rotation.tolist(), position.tolist())
+            for rotation, position in zip(out.rotation_index, out.position_index, strict=True)
+        ]  # where each pose's rotation (row-major) and position go on xyzR_ref_out
+        self._pose_scale: list[float] = out.scale_from_si.tolist()
         guard_in_ports(self, ports)
         pose_names = self._layout_poses_out.pose_names
         self._hands = [
@@ -227,8 +232,7 @@ class TrajectoryCalculation(Component):
         if kept is not None and kept.valid(generator, revision) and generator.poses_settled(now):
             poses = kept.values
         else:
-            si = generator.sample_poses(now)
-            poses = tuple(poses_to_port(self._layout_poses_out, si).tolist())
+            poses = self._pose_values(generator.pose_parts(now))
             settled = generator.poses_settled(now)
             self._kept_poses = _Kept(generator, revision, poses) if settled else None
         kept = self._kept_axes
@@ -240,6 +244,20 @@ class TrajectoryCalculation(Component):
             settled = generator.axes_settled(now)
             self._kept_axes = _Kept(generator, revision, axes) if settled else None
         return poses, axes
+
+    def _pose_values(self, parts: list[tuple[FloatArray, FloatArray]]) -> tuple[float, ...]:
+        """``poses_to_port`` of the poses given as (rotation, position) pairs, in floats: each
+        value its SI value times the port's scale, as on the arrays."""
+        scale = self._pose_scale
+        values = [0.0 * s for s in scale]
+        for (rotation, position), (rotation_slots, position_slots) in zip(
+            parts, self._pose_slots, strict=True
+        ):
+            for j, v in zip(rotation_slots, rotation.reshape(9).tolist(), strict=True):
+                values[j] = v * scale[j]
+            for j, v in zip(position_slots, position.tolist(), strict=True):
+                values[j] = v * scale[j]
+        return tuple(values)
 
     @property
     def _current_poses(self) -> FloatArray | None:

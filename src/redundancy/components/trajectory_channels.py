@@ -253,11 +253,18 @@ class TrajectoryGenerator:
     def sample_poses(self, now: float) -> FloatArray:
         """The pose references at ``now``, shape ``(k, 4, 4)`` (a new array)."""
         poses = np.zeros((self.n_poses, 4, 4))
-        for k in range(self.n_poses):
-            poses[k, :3, :3] = self._rotations[k].rotation(now)
-            poses[k, :3, 3] = self._positions[k].value(now)
+        for k, (rotation, position) in enumerate(self.pose_parts(now)):
+            poses[k, :3, :3] = rotation
+            poses[k, :3, 3] = position
             poses[k, 3, 3] = 1.0
         return poses
+
+    def pose_parts(self, now: float) -> list[tuple[FloatArray, FloatArray]]:
+        """Each pose reference at ``now`` as its rotation (3×3) and position (3, metres)."""
+        return [
+            (rotation.rotation(now), position.value(now))
+            for rotation, position in zip(self._rotations, self._positions, strict=True)
+        ]
 
     def sample_axes(self, now: float) -> FloatArray:
         """The axes references at ``now``, shape ``(n,)`` (a new array)."""
