@@ -225,7 +225,7 @@ class SmartPalController(Component):
         self._last_time = now
         output = core.command(target, dt)
         result = (output.q, output.dq, output.ddq)
-        if all(np.isfinite(a).all() for a in result):
+        if np.isfinite(np.concatenate(result)).all():
             self._last_output = result
             return result
         self.logger.warning("%s: non-finite targets: the last ones are kept", self.name)

@@ -163,7 +163,8 @@ class Odometry(_WheelsAtPose):
     def update(self, wheel_angles: npt.ArrayLike) -> FloatArray:
         """Integrate the increments since the last wheel angles; the new pose (a copy)."""
         angles = np.array(wheel_angles, dtype=np.float64)
-        self.pose = self.drive.integrate(self.pose, angles - self.wheel_angles)
+        x, y, theta = self.pose.tolist()  # ``drive.integrate`` of the pose, in floats
+        self.pose = np.array(self.drive.step_pose(x, y, theta, angles - self.wheel_angles))
         self.wheel_angles = angles
         return self.pose.copy()
 
