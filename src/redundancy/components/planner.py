@@ -40,7 +40,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-from redundancy.rtc import TimedDoubleSeq
+from redundancy.rtc import TimedDoubleSeq, in_port, out_port
 
 from ..core.types import RedundantAxesMask, RedundantLimit, ReturnID
 from ..model import DEFAULT_ROBOT, load_robot
@@ -128,16 +128,17 @@ class Planner(Component):
         "than SmartPal5: the scenario generated for it)",
     )
 
+    flag_arm_in = in_port(TimedDoubleSeq)
+    plan_rarm_out = out_port(TimedDoubleSeq)
+    plan_larm_out = out_port(TimedDoubleSeq)
+    plan_odv_out = out_port(TimedDoubleSeq)
+    plan_relbow_out = out_port(TimedDoubleSeq)
+    plan_lelbow_out = out_port(TimedDoubleSeq)
+    plan_waist_out = out_port(TimedDoubleSeq)
+    phase_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str = "Planner") -> None:
         super().__init__(name)
-        self.flag_arm_in = self.add_in_port("flag_arm_in", TimedDoubleSeq)
-        self.plan_rarm_out = self.add_out_port("plan_rarm_out", TimedDoubleSeq)
-        self.plan_larm_out = self.add_out_port("plan_larm_out", TimedDoubleSeq)
-        self.plan_odv_out = self.add_out_port("plan_odv_out", TimedDoubleSeq)
-        self.plan_relbow_out = self.add_out_port("plan_relbow_out", TimedDoubleSeq)
-        self.plan_lelbow_out = self.add_out_port("plan_lelbow_out", TimedDoubleSeq)
-        self.plan_waist_out = self.add_out_port("plan_waist_out", TimedDoubleSeq)
-        self.phase_out = self.add_out_port("phase_out", TimedDoubleSeq)
         self.to_redundancy: RequiredService[RedundancyConfig] = self.add_required_service(
             "toRedundancy", "RedundancyConfig"
         )
@@ -249,17 +250,14 @@ class Planner(Component):
             phase = phases[self._next]
             self._next += 1
             self._start(phase, t, now)
-        self.phase_out.write(
-            TimedDoubleSeq.of(
-                now,
-                float(self.phase_index),
-                t,
-                1.0 if self.finished else 0.0,
-                float(self.calls),
-                float(len(self.rejected)),
-            ),
-            now,
+        phase_values = (  # Python floats: no conversion needed
+            float(self.phase_index),
+            float(t),
+            1.0 if self.finished else 0.0,
+            float(self.calls),
+            float(len(self.rejected)),
         )
+        self.phase_out.write(TimedDoubleSeq.of_floats(now, phase_values), now)
 
     def _scenario_clock(self, raw: float) -> float:
         """The scenario's time [s] for the trajectory's clock ``raw`` [s]: ``raw`` plus an

@@ -61,6 +61,8 @@ from redundancy.rtc import (
     Parameter,
     ParameterError,
     TimedDoubleSeq,
+    in_port,
+    out_port,
     register_component,
 )
 from redundancy.sim import Simulator
@@ -159,13 +161,14 @@ class SimulatorComponent(Component):
     )
     max_age_s = max_age_parameter("a q_ref_in older than this is stale: hold")
 
+    q_ref_in = in_port(TimedDoubleSeq)
+    dq_ref_in = in_port(TimedDoubleSeq)
+    ddq_ref_in = in_port(TimedDoubleSeq)
+    q_cur_out = out_port(TimedDoubleSeq)
+    vehicle_out = out_port(TimedDoubleSeq)
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.q_ref_in = self.add_in_port("q_ref_in", TimedDoubleSeq)
-        self.dq_ref_in = self.add_in_port("dq_ref_in", TimedDoubleSeq)
-        self.ddq_ref_in = self.add_in_port("ddq_ref_in", TimedDoubleSeq)
-        self.q_cur_out = self.add_out_port("q_cur_out", TimedDoubleSeq)
-        self.vehicle_out = self.add_out_port("vehicle_out", TimedDoubleSeq)
         self._loaded: dict[str, RobotDescription] = {}
         self._loaded_for = ""
         self._use(self.robot)
@@ -295,7 +298,8 @@ class SimulatorComponent(Component):
             self.vehicle_pose = engine.vehicle_pose()
         self.q_cur_out.write(TimedDoubleSeq(now, engine.q_cur()), now)
         x, y, theta = self.vehicle_pose
-        self.vehicle_out.write(TimedDoubleSeq.of(now, x * 1e3, y * 1e3, math.degrees(theta)), now)
+        vehicle = (float(x * 1e3), float(y * 1e3), math.degrees(theta))  # Python floats
+        self.vehicle_out.write(TimedDoubleSeq.of_floats(now, vehicle), now)
         for hook in self._hooks:
             hook(now)
 
@@ -341,7 +345,7 @@ class SimulatorComponent(Component):
             return  # at rest and staying there: the engine has this pose already
         self._wheel_ref = wheels
         x0, y0, t0 = self.vehicle_pose
-        x, y, theta = drive.integrate(self.vehicle_pose, increments).tolist()
+        x, y, theta = drive.step_pose(float(x0), float(y0), float(t0), increments)
         rate = 1.0 / self.period_s
         vx, vy, w = (x - x0) * rate, (y - y0) * rate, (theta - t0) * rate
         ux, uy, uw = self._velocity
