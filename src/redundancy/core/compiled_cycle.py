@@ -176,13 +176,26 @@ class CompiledCycle(ReferenceCycle):
         monitor = self._escape
         if monitor is not None and monitor.escaping:
             return None
-        try:
-            arrays = self._fast_inputs(q_cur_in, xyzR_in, redun_ref_in)
-        except Exception:  # an odd input object: the general path reports it
-            return None
-        if arrays is None:
-            return None
-        qa, xa, ra, has_redun = arrays
+        if (  # the common case, checked inline: what _fast_inputs takes as it is
+            redun_ref_in is None
+            and type(q_cur_in) is np.ndarray
+            and type(xyzR_in) is np.ndarray
+            and q_cur_in.dtype is _FLOAT64
+            and xyzR_in.dtype is _FLOAT64
+            and q_cur_in.shape == self._shape_q
+            and xyzR_in.shape == self._shape_xyzr
+            and q_cur_in.flags.c_contiguous
+            and xyzR_in.flags.c_contiguous
+        ):
+            qa, xa, ra, has_redun = q_cur_in, xyzR_in, self._no_redun, False
+        else:
+            try:
+                arrays = self._fast_inputs(q_cur_in, xyzR_in, redun_ref_in)
+            except Exception:  # an odd input object: the general path reports it
+                return None
+            if arrays is None:
+                return None
+            qa, xa, ra, has_redun = arrays
         tracking = monitor is not None and monitor.tracking()
         out = np.empty(self._out_len)
         ws = self._workspace
