@@ -5,7 +5,8 @@ It runs, after the inputs have passed validation, the same steps as the referenc
 coordinates into the original frame O, the compiled forward kinematics, the latches, the tasks of
 the :class:`~redundancy.core.plan.CyclePlan`, the solver step of
 :mod:`redundancy.solver.compiled`, the swivel-limit verification at the commanded configuration,
-the vehicle's odometry range and the outputs. The tests run both paths side by side.
+the vehicle's odometry range and the outputs. The tests run both paths side by side. Its entry
+points on the packed workspace are in :mod:`.packed`.
 """
 
 from __future__ import annotations
@@ -16,23 +17,19 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .._views import borrowed
 from ..kinematics.distance import collision_distances, distance_rows
 from ..kinematics.kernels import log3, update_kinematics
 from ..solver.compiled import solve_step_compiled
 from ..solver.differential import drive_columns, drive_step
 from ..solver.limit_avoidance import preferred_step
-from .escape import attraction_step, track
-from .lead import FOLLOWING, follow_base, remember
+from .escape import attraction_step
 from .plan import ARM_HELD, ARM_MOVING, ELBOW_HOLD
-from .workspace import COLLISION, KINEMATIC_BUFFERS, KINEMATIC_TABLES, PARAMETERS, PLAN, STATE
 
 __all__ = [
     "compiled_cycle",
     "inputs_look_valid",
     "limit_command",
-    "packed_cycle",
-    "packed_execute",
-    "packed_values",
     "values_at",
 ]
 
@@ -44,12 +41,13 @@ def _smoothstep(value: float, off: float, on: float) -> float:
 
 
 @njit(cache=True)
-def collision_constraints(K, B, Col, dt):  # type: ignore[no-untyped-def]
+def collision_constraints(K, B, Col, dt, Z, o):  # type: ignore[no-untyped-def]
     """The distances of the collision pairs at the configuration of ``B`` and, with avoidance
     on, the inequality rows J_d Δx ≥ b of the pairs closer than the influence distance
     (b = −ξ dt (d − d_safe)/(d_influence − d_safe), the velocity damper over one period).
     Writes ``Col``'s buffers and result [min distance, closest pair, rows]; returns (rows J,
-    bounds b, row count)."""
+    bounds b, row count), J and b copied into the scratch ``Z`` from ``o`` on (room for every
+    row of ``Col``'s row buffer: the solver may change them, the buffer stays the kernel's)."""
     (joint, local, kind, param, bound, pairs, support, world, dist, wa, wb, normal, rows, which,
      result, sc) = Col  # fmt: skip
     enabled, d_safe, d_infl, xi = sc[0] != 0.0, sc[1], sc[2], sc[3]
@@ -65,18 +63,22 @@ def collision_constraints(K, B, Col, dt):  # type: ignore[no-untyped-def]
         )
     result[2] = mc
     result[3] = 0.0
-    cb = np.empty(mc)
+    nx = rows.shape[1]
+    cJ = borrowed(Z, o, (mc, nx))
+    cJ[:, :] = rows[:mc]
+    cb = borrowed(Z, o + rows.shape[0] * nx, (mc,))
     for i in range(mc):
         cb[i] = -xi * dt * (dist[which[i]] - d_safe) / (d_infl - d_safe)
-    return rows[:mc].copy(), cb, mc
+    return cJ, cb, mc
 
 
 @njit(cache=True)
-def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, Col):  # type: ignore[no-untyped-def]
+def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, Col, Z):  # type: ignore[no-untyped-def]
     """One cycle. ``K`` kinematic tables, ``B``/``C`` kinematic buffers (current configuration /
     verification), ``S`` state, ``plan`` the cycle plan, ``par`` parameters, ``out`` outputs
-    (q_ref, xyzr_out, redun_out, status), ``Col`` the collision tables and buffers. Inputs are
-    validated port values."""
+    (q_ref, xyzr_out, redun_out, status), ``Col`` the collision tables and buffers, ``Z`` the
+    scratch of the cycle's temporaries (:func:`.packed.scratch_size` floats; nothing in it
+    outlives the cycle). Inputs are validated port values."""
     (
         to_si,
         vehicle_slots,
@@ -128,14 +130,43 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
     n = active.shape[0]
     n_arms = cp.shape[0]
     ns = to_si.shape[0]
+    n_task = 6 * n_arms + n_arms + coord_cols.shape[0]
+    # the temporaries, in the scratch (the order of scratch_size)
+    q_odom = borrowed(Z, 0, (ns,))
+    x_virtual = borrowed(Z, ns, (ns,))
+    dq = borrowed(Z, 2 * ns, (ns,))
+    o = 3 * ns
+    x = borrowed(Z, o, (n,))
+    dx = borrowed(Z, o + n, (n,))
+    preferred = borrowed(Z, o + 2 * n, (n,))
+    o += 3 * n
+    sJ = borrowed(Z, o, (6 * n_arms, n))
+    o += 6 * n_arms * n
+    se = borrowed(Z, o, (6 * n_arms,))
+    o += 6 * n_arms
+    tJ = borrowed(Z, o, (n_task, n))
+    o += n_task * n
+    te = borrowed(Z, o, (n_task,))
+    o += n_task
+    psiJ_s = borrowed(Z, o, (n_arms, n))
+    o += n_arms * n
+    sw_val = borrowed(Z, o, (n_arms,))
+    sw_lo = borrowed(Z, o + n_arms, (n_arms,))
+    sw_hi = borrowed(Z, o + 2 * n_arms, (n_arms,))
+    o += 3 * n_arms
+    target = borrowed(Z, o, (4, 4))
+    Rerr = borrowed(Z, o + 16, (3, 3))
+    w = borrowed(Z, o + 25, (3,))
+    e = borrowed(Z, o + 28, (6,))
+    o += 34
     # units and the original frame
-    q_odom = q_port * to_si
-    x_virtual = _in_original(q_odom, vehicle_slots, frame)
+    for i in range(ns):
+        q_odom[i] = q_port[i] * to_si[i]
+    _in_original(q_odom, vehicle_slots, frame, x_virtual)
     vs0, vs1 = vehicle_slots[0], vehicle_slots[1]
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
     update_kinematics(x_virtual, K, B)
-    cJ, cb, mc = collision_constraints(K, B, Col, dt)
-    x = np.empty(n)
+    cJ, cb, mc = collision_constraints(K, B, Col, dt, Z, o)
     for i in range(n):
         x[i] = x_virtual[active[i]]
     if latch[0]:
@@ -152,16 +183,13 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         redun_ref[:] = r
         redun_init[0] = 1
     # tasks
-    sJ = np.zeros((6 * n_arms, n))
-    se = np.zeros(6 * n_arms)
-    tJ = np.zeros((6 * n_arms + n_arms + coord_cols.shape[0], n))
-    te = np.zeros(tJ.shape[0])
+    sJ[:, :] = 0.0
+    se[:] = 0.0
+    tJ[:, :] = 0.0
+    te[:] = 0.0
     m1 = 0
     m2 = 0
     converged = True
-    target = np.empty((4, 4))
-    Rerr = np.empty((3, 3))
-    w = np.empty(3)
     for a in range(n_arms):
         role = arm_role[a]
         if role == 0:
@@ -177,7 +205,6 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
                 for j in range(3):
                     target[i, j] = xyzr[base + 3 + 3 * i + j]
         T = cp[a]
-        e = np.empty(6)
         for i in range(3):
             e[i] = target[i, 3] - T[i, 3]
         for i in range(3):
@@ -235,9 +262,9 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         tJ[m2, col] = 1.0
         te[m2] = err
         m2 += 1
-    sw_val = np.zeros(n_arms)
-    sw_lo = np.zeros(n_arms)
-    sw_hi = np.zeros(n_arms)
+    sw_val[:] = 0.0
+    sw_lo[:] = 0.0
+    sw_hi[:] = 0.0
     sw_use = np.zeros(n_arms, dtype=np.bool_)
     any_limit = False
     for a in range(n_arms):
@@ -248,9 +275,9 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
                 sw_val[a] = psi[a]
                 sw_lo[a] = sw_lo_true[a] + margin
                 sw_hi[a] = sw_hi_true[a] - margin
-    dx = np.zeros(n)
+    dx[:] = 0.0
     cx, cy, ct = vehicle_cols[0], vehicle_cols[1], vehicle_cols[2]
-    psiJ_s = psiJ.copy()
+    psiJ_s[:, :] = psiJ
     free_s, lower_s, upper_s = free, lower, upper
     if differential:  # solve for the forward distance v in place of (Δx, Δy)
         drive_columns(sJ, m1, cx, cy, x[ct])
@@ -261,7 +288,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         free_s[cy] = 0
         lower_s[cx] = lower_s[cy] = -np.inf
         upper_s[cx] = upper_s[cy] = np.inf
-    preferred = np.zeros(n)  # joint-limit avoidance in the null space (solver.limit_avoidance)
+    preferred[:] = 0.0  # joint-limit avoidance in the null space (solver.limit_avoidance)
     preferred_step(x, free_s, lower_s, upper_s, max_step, limit_margin, limit_gain, preferred)
     if escape_arm.any():
         attraction_step(
@@ -326,7 +353,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         if differential:  # a shortened step turns less: lay it on its new heading
             drive_step(x, dx, cx, cy, ct, lower, upper, False)
     # command: q_ref = q_cur + Δ (vehicle Δ rotated from O back to odometry), odometry range
-    dq = np.zeros(ns)
+    dq[:] = 0.0
     for i in range(n):
         dq[active[i]] = dx[i]
     has_base = vs0 >= 0
@@ -398,26 +425,26 @@ def values_at(q_port, K, B, C, S, par, xyzr_out, redun_out):  # type: ignore[no-
     """``xyzR_out`` and ``redun_cur_out`` of the configuration ``q_port`` (port units): the
     kinematics on the verification buffers ``C`` (ψ continued from ``B``'s), nothing else."""
     to_si, vehicle_slots = par[0][0], par[0][1]
-    x_virtual = _in_original(q_port * to_si, vehicle_slots, S[0])
+    x_virtual = np.empty(to_si.shape[0])
+    _in_original(q_port * to_si, vehicle_slots, S[0], x_virtual)
     C[6][:] = B[6]
     update_kinematics(x_virtual, K, C)
     _report(C[3], C[10], par[0][3], xyzr_out, redun_out)
 
 
 @njit(cache=True)
-def _in_original(q_odom, vehicle_slots, frame):  # type: ignore[no-untyped-def]
+def _in_original(q_odom, vehicle_slots, frame, x_virtual):  # type: ignore[no-untyped-def]
     """The virtual configuration (SI) with the vehicle expressed in O = ``frame`` (x, y, θ of O
-    in odometry) instead of the odometry frame."""
-    x_virtual = q_odom.copy()
+    in odometry) instead of the odometry frame, into ``x_virtual``."""
+    x_virtual[:] = q_odom
     vs0, vs1, vs2 = vehicle_slots[0], vehicle_slots[1], vehicle_slots[2]
     if vs0 < 0:  # a fixed base: no base axes
-        return x_virtual
+        return
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
     dxv, dyv = q_odom[vs0] - frame[0], q_odom[vs1] - frame[1]
     x_virtual[vs0] = c0 * dxv + s0 * dyv
     x_virtual[vs1] = -s0 * dxv + c0 * dyv
     x_virtual[vs2] = q_odom[vs2] - frame[2]
-    return x_virtual
 
 
 @njit(cache=True)
@@ -485,170 +512,3 @@ def inputs_look_valid(
         if det <= 0.0:
             return False
     return True
-
-
-# ------------------------------------------------------------------ the packed entry point
-_T0 = 0
-_B0 = _T0 + len(KINEMATIC_TABLES)
-_C0 = _B0 + len(KINEMATIC_BUFFERS)
-_S0 = _C0 + len(KINEMATIC_BUFFERS)
-_P0 = _S0 + len(STATE)
-_R0 = _P0 + len(PLAN)
-_X0 = _R0 + len(PARAMETERS)
-_D0 = _X0 + len(COLLISION)
-
-
-@njit(cache=True)
-def _f1(F: np.ndarray, L: np.ndarray, k: int) -> np.ndarray:
-    o = L[k, 1]
-    return F[o : o + L[k, 2]]
-
-
-@njit(cache=True)
-def _f2(F: np.ndarray, L: np.ndarray, k: int) -> np.ndarray:
-    o, d0, d1 = L[k, 1], L[k, 2], L[k, 3]
-    return F[o : o + d0 * d1].reshape((d0, d1))
-
-
-@njit(cache=True)
-def _f3(F: np.ndarray, L: np.ndarray, k: int) -> np.ndarray:
-    o, d0, d1, d2 = L[k, 1], L[k, 2], L[k, 3], L[k, 4]
-    return F[o : o + d0 * d1 * d2].reshape((d0, d1, d2))
-
-
-@njit(cache=True)
-def _buffers(F, I, L, b):  # type: ignore[no-untyped-def]  # noqa: E741
-    return (
-        _f3(F, L, b), _f2(F, L, b + 1), _f3(F, L, b + 2), _f3(F, L, b + 3), _f3(F, L, b + 4),
-        _f3(F, L, b + 5), _f1(F, L, b + 6), _f2(F, L, b + 7), _f1(I, L, b + 8),
-        _f2(F, L, b + 9), _f1(F, L, b + 10), _f2(F, L, b + 11), _f2(F, L, b + 12),
-        _f2(F, L, b + 13), _f2(F, L, b + 14), _f2(F, L, b + 15), _f2(F, L, b + 16),
-    )  # fmt: skip
-
-
-@njit(cache=True)
-def _unpack(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
-    """The tables, buffers, state, plan and parameters of a packed workspace, as views."""
-    t = _T0
-    K = (
-        _f1(I, L, t), _f3(F, L, t + 1), _f1(I, L, t + 2), _f2(F, L, t + 3), _f1(I, L, t + 4),
-        _f1(F, L, t + 5), _f1(I, L, t + 6), _f1(I, L, t + 7), _f2(I, L, t + 8),
-        _f1(I, L, t + 9), _f1(I, L, t + 10), _f1(F, L, t + 11), _f2(F, L, t + 12),
-        _f1(F, L, t + 13), _f3(F, L, t + 14), _f3(F, L, t + 15), _f1(I, L, t + 16),
-        _f1(I, L, t + 17), _f1(I, L, t + 18), _f1(I, L, t + 19),
-    )  # fmt: skip
-    B = _buffers(F, I, L, _B0)
-    C = _buffers(F, I, L, _C0)
-    s = _S0
-    S = (_f1(F, L, s), _f3(F, L, s + 1), _f1(F, L, s + 2), _f1(I, L, s + 3), _f1(F, L, s + 4),
-         _f1(I, L, s + 5), _f1(F, L, s + 6), _f1(I, L, s + 7), _f1(I, L, s + 8),
-         _f1(F, L, s + 9), _f1(F, L, s + 10))  # fmt: skip
-    p = _P0
-    plan = (
-        _f1(I, L, p), _f1(F, L, p + 1), _f1(F, L, p + 2), _f1(I, L, p + 3), _f1(I, L, p + 4),
-        _f1(I, L, p + 5), _f1(I, L, p + 6), _f1(I, L, p + 7), _f1(F, L, p + 8),
-        _f1(I, L, p + 9), _f1(F, L, p + 10), _f1(F, L, p + 11),
-    )  # fmt: skip
-    r = _R0
-    sc = _f1(F, L, r + 8)
-    par = (
-        (_f1(F, L, r), _f1(I, L, r + 1), _f1(I, L, r + 2), _f1(F, L, r + 3), _f1(F, L, r + 4),
-         _f1(F, L, r + 5), _f1(F, L, r + 6), _f1(F, L, r + 7)),
-        (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[8], sc[9], sc[10], sc[11],
-         sc[12], sc[13], sc[14]),
-        _f1(I, L, r + 9)[0],
-        (_f1(F, L, r + 10), _f1(F, L, r + 11), _f1(F, L, r + 12), _f1(F, L, r + 13),
-         _f1(F, L, r + 14)),
-        _f1(I, L, r + 9)[1],
-    )  # fmt: skip
-    c = _X0
-    Col = (
-        _f1(I, L, c), _f3(F, L, c + 1), _f1(I, L, c + 2), _f2(F, L, c + 3), _f1(F, L, c + 4),
-        _f2(I, L, c + 5), _f2(I, L, c + 6), _f3(F, L, c + 7), _f1(F, L, c + 8),
-        _f2(F, L, c + 9), _f2(F, L, c + 10), _f2(F, L, c + 11), _f2(F, L, c + 12),
-        _f1(I, L, c + 13), _f1(F, L, c + 14), _f1(F, L, c + 15),
-    )  # fmt: skip
-    return K, B, C, S, plan, par, Col
-
-
-@njit(cache=True)
-def packed_cycle(q_port, xyzr, redun, has_redun, F, I, L, out):  # type: ignore[no-untyped-def]  # noqa: E741
-    """:func:`compiled_cycle` on a :class:`~redundancy.core.workspace.Workspace`: ``out`` is
-    one array holding q_ref, xyzr_out, redun_out and status, in that order."""
-    K, B, C, S, plan, par, Col = _unpack(F, I, L)
-    n_q = par[0][0].shape[0]
-    n_x = 12 * B[3].shape[0]
-    n_r = B[10].shape[0]
-    outs = (
-        out[:n_q], out[n_q : n_q + n_x], out[n_q + n_x : n_q + n_x + n_r],
-        out[n_q + n_x + n_r : n_q + n_x + n_r + 2],
-    )  # fmt: skip
-    if not inputs_look_valid(q_port, xyzr, redun, B[3].shape[0], 1e-6, par[3][3], par[3][4]):
-        return False
-    compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col)
-    return True
-
-
-@njit(cache=True)
-def _unpack_lead(F, I, L):  # type: ignore[no-untyped-def]  # noqa: E741
-    """The reference-continuity fields of a packed workspace (:data:`~.workspace.LEAD`)."""
-    d = _D0
-    return (
-        _f2(F, L, d), _f1(I, L, d + 1), _f1(I, L, d + 2), _f1(F, L, d + 3), _f1(F, L, d + 4),
-        _f1(F, L, d + 5),
-    )  # fmt: skip
-
-
-NOT_RUN = -1
-""":func:`packed_execute`: the quick input check failed, nothing was changed."""
-
-
-@njit(cache=True)
-def packed_execute(  # type: ignore[no-untyped-def]
-    q_port, xyzr, redun, has_redun, F, I, L, out, tracking, moving, epar, ring, target, estate,  # noqa: E741
-):  # fmt: skip
-    """The whole compiled part of ``RedundancySolutionCore.execute`` in one call: the quick
-    input check (lengths, ranges, rotations), the base of reference continuity
-    (:func:`.lead.follow_base`), :func:`compiled_cycle` from it, the command appended to the
-    recent ones (:func:`.lead.remember`) and, with ``tracking`` and unless the cycle was solved
-    from the latest command (its reported values are then the measured configuration's, which
-    Python computes), the escape monitor's stall detector (:func:`.escape.track` on the
-    monitor's ``moving``, ``epar``, ``ring``, ``target``, ``estate``).
-
-    ``out`` as in :func:`packed_cycle`. Returns :data:`NOT_RUN` (nothing changed: the caller
-    validates) or ``relation + 4 · found`` (relation: :data:`.lead.DIRECT`, ``FOLLOWING`` or
-    ``DEPARTED``; found: what :func:`.escape.track` returned, 0 when it did not run)."""
-    K, B, C, S, plan, par, Col = _unpack(F, I, L)
-    history, hstate, slots, slack, base, lead = _unpack_lead(F, I, L)
-    n_q = par[0][0].shape[0]
-    n_x = 12 * B[3].shape[0]
-    n_r = B[10].shape[0]
-    if q_port.shape[0] != n_q or xyzr.shape[0] != n_x or redun.shape[0] != n_r:
-        return NOT_RUN
-    if out.shape[0] != n_q + n_x + n_r + 2:
-        return NOT_RUN
-    relation = 0
-    solve_from = q_port
-    if lead[1] != 0.0:  # (writes only base)
-        relation = follow_base(q_port, history, hstate, slots, lead[0], slack, base)
-        if relation == FOLLOWING:
-            solve_from = base
-    if not inputs_look_valid(solve_from, xyzr, redun, B[3].shape[0], 1e-6, par[3][3], par[3][4]):
-        return NOT_RUN
-    outs = (
-        out[:n_q], out[n_q : n_q + n_x], out[n_q + n_x : n_q + n_x + n_r],
-        out[n_q + n_x + n_r :],
-    )  # fmt: skip
-    compiled_cycle(solve_from, xyzr, redun, has_redun, K, B, C, S, plan, par, outs, Col)
-    remember(outs[0], history, hstate, slots)
-    found = 0
-    if tracking and relation != FOLLOWING:
-        found = track(xyzr, outs[1], outs[3], moving, epar, ring, target, estate)
-    return relation + 4 * found
-
-
-@njit(cache=True)
-def packed_values(q_port, F, I, L, xyzr_out, redun_out):  # type: ignore[no-untyped-def]  # noqa: E741
-    """:func:`values_at` on a :class:`~redundancy.core.workspace.Workspace`."""
-    K, B, C, S, _plan, par, _col = _unpack(F, I, L)
-    values_at(q_port, K, B, C, S, par, xyzr_out, redun_out)

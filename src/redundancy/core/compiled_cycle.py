@@ -16,11 +16,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..kinematics.kinematics import COMPILED_BUFFERS, COMPILED_TABLES
-from .compiled import NOT_RUN, packed_cycle, packed_execute
 from .lead import FOLLOWING
 from .output import CycleOutput
+from .packed import NOT_RUN, packed_cycle, packed_execute, scratch_size
 from .reference import SWIVEL_MARGIN, ReferenceCycle
-from .workspace import COLLISION, LEAD_FIELDS, PLAN_FIELDS, STATE_FIELDS, Workspace
+from .workspace import (
+    COLLISION,
+    ESCAPE,
+    ESCAPE_FIELDS,
+    LEAD_FIELDS,
+    PLAN_FIELDS,
+    STATE_FIELDS,
+    Workspace,
+)
 
 if TYPE_CHECKING:
     from ..model.ports import PortLayout
@@ -77,11 +85,6 @@ class CompiledCycle(ReferenceCycle):
         self._shape_q = (self._layout_q_len,)
         self._shape_xyzr = (self._layout_xyzr_len,)
         self._shape_redun = (self.robot.n_redundant,)
-        # the escape monitor's arrays when packed_execute does not track (the same types)
-        self._no_monitor = (
-            np.zeros(1, dtype=np.int64), np.zeros(6), np.zeros(2), np.zeros(1),
-            np.zeros(3, dtype=np.int64),
-        )  # fmt: skip
         arrays: dict[str, np.ndarray] = dict(
             zip((name for name, _ in COMPILED_TABLES), kin.compiled_tables(), strict=True)
         )
@@ -136,18 +139,36 @@ class CompiledCycle(ReferenceCycle):
             arrays[field] = getattr(self, attr)
             owners[field] = (self, attr)
         arrays["lead_scalars"] = np.array([cfg.lead_match_tolerance, float(self._follow)])
+        monitor = getattr(self, "_escape", None)
+        if monitor is None:  # arrays of the monitor's types that nothing reads
+            no_monitor = (
+                np.zeros(1, dtype=np.int64), np.zeros(6), np.zeros(2), np.zeros(1),
+                np.zeros(3, dtype=np.int64),
+            )  # fmt: skip
+            arrays.update(zip(ESCAPE, no_monitor, strict=True))
+        else:
+            for field, attr in ESCAPE_FIELDS:
+                arrays[field] = getattr(monitor, attr)
+                owners[field] = (monitor, attr)
+        size = scratch_size(
+            self.robot.n_slots, len(arrays["active"]), kin.n_arms, len(arrays["coord_cols"]),
+            len(col.rows),
+        )  # fmt: skip
+        arrays["cycle_scratch"] = np.zeros(size)
         self._workspace = Workspace.pack(arrays)
         for field, (owner, attr) in owners.items():
             setattr(owner, attr, self._workspace.views[field])
         n_q, n_x, n_r = self.robot.n_slots, self._layout_xyzr_len, self.robot.n_redundant
         self._out_len = n_q + n_x + n_r + 2
-        # what every compiled cycle reads back (ints and the view, not looked up per cycle)
-        self._out_split = (n_q, n_q + n_x, n_r)
+        # what every compiled cycle reads back (the slices and the view, not made per cycle)
+        self._out_parts = (
+            slice(0, n_q), slice(n_q, n_q + n_x), slice(n_q + n_x, -2), slice(-2, None)
+        )  # fmt: skip
         self._col_result = self._workspace.views["col_result"]
 
     def _execute_fused(self, q_cur_in: Any, xyzR_in: Any, redun_ref_in: Any) -> CycleOutput | None:
         """:meth:`execute` of the compiled implementation in one kernel call
-        (:func:`.compiled.packed_execute`: input check, continuity base, cycle, the command
+        (:func:`.packed.packed_execute`: input check, continuity base, cycle, the command
         remembered, the stall detector), the same steps in the same order as the general path
         below; None (nothing changed) when that path must run: an escape under way (its
         monitor works around the cycle), inputs that are not plain float arrays of the right
@@ -155,37 +176,42 @@ class CompiledCycle(ReferenceCycle):
         monitor = self._escape
         if monitor is not None and monitor.escaping:
             return None
-        try:
-            arrays = self._fast_inputs(q_cur_in, xyzR_in, redun_ref_in)
-        except Exception:  # an odd input object: the general path reports it
-            return None
-        if arrays is None:
-            return None
-        qa, xa, ra, has_redun = arrays
+        if (  # the common case, checked inline: what _fast_inputs takes as it is
+            redun_ref_in is None
+            and type(q_cur_in) is np.ndarray
+            and type(xyzR_in) is np.ndarray
+            and q_cur_in.dtype is _FLOAT64
+            and xyzR_in.dtype is _FLOAT64
+            and q_cur_in.shape == self._shape_q
+            and xyzR_in.shape == self._shape_xyzr
+            and q_cur_in.flags.c_contiguous
+            and xyzR_in.flags.c_contiguous
+        ):
+            qa, xa, ra, has_redun = q_cur_in, xyzR_in, self._no_redun, False
+        else:
+            try:
+                arrays = self._fast_inputs(q_cur_in, xyzR_in, redun_ref_in)
+            except Exception:  # an odd input object: the general path reports it
+                return None
+            if arrays is None:
+                return None
+            qa, xa, ra, has_redun = arrays
         tracking = monitor is not None and monitor.tracking()
         out = np.empty(self._out_len)
         ws = self._workspace
         try:
-            if tracking:
-                assert monitor is not None
-                code = packed_execute(
-                    qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, True, monitor.moving,
-                    monitor.par, monitor.ring, monitor.last_target, monitor.state,
-                )  # fmt: skip
-            else:
-                e = self._no_monitor
-                code = packed_execute(qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, False, *e)
+            code = packed_execute(qa, xa, ra, has_redun, ws.F, ws.I, ws.L, out, tracking)
             if code == NOT_RUN:
                 return None
             relation, found = code & 3, code >> 2
             self._relation = relation
-            n_q, n_qx, _ = self._out_split
+            q_part, x_part, r_part, s_part = self._out_parts
             d, closest, _, active = self._col_result.tolist()
             result = CycleOutput.of_cycle(
-                out[:n_q],
-                out[n_q:n_qx],
-                out[n_qx:-2],
-                out[-2:],
+                out[q_part],
+                out[x_part],
+                out[r_part],
+                out[s_part],
                 d * 1e3,
                 self.collision.link_pairs[int(closest)] if closest >= 0 else None,
                 active > 0,
@@ -249,13 +275,13 @@ class CompiledCycle(ReferenceCycle):
         if not packed_cycle(q, xyzr, redun, has_redun, ws.F, ws.I, ws.L, out):
             return None
         self._last_q_port = q
-        n_q, n_qx, _ = self._out_split
+        q_part, x_part, r_part, s_part = self._out_parts
         d, closest, _, active = self._col_result.tolist()
         return CycleOutput(
-            out[:n_q],
-            out[n_q:n_qx],
-            out[n_qx:-2],
-            out[-2:],
+            out[q_part],
+            out[x_part],
+            out[r_part],
+            out[s_part],
             None,
             d * 1e3,
             self.collision.link_pairs[int(closest)] if closest >= 0 else None,

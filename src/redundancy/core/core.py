@@ -27,12 +27,12 @@ from ..model.ports import (
     validate_hg_matrix,
 )
 from . import service_forms
-from .compiled import packed_values
 from .compiled_cycle import CompiledCycle
 from .config import CoreConfig
 from .escape import EscapeMonitor
 from .lead import DEPARTED, DIRECT, FOLLOWING, follow_base, remember
 from .output import CycleOutput
+from .packed import packed_values
 from .plan import CyclePlan, make_plan
 from .service_state import saved_calls
 from .types import (
@@ -156,8 +156,9 @@ class RedundancySolutionCore(CompiledCycle):
         self._escape_arm = np.zeros(self.kinematics.n_arms, dtype=np.int64)
         self._escape_goal = np.zeros(self._n)
         self._escape_gain = np.array([min(1.0, self.config.escape_gain * self.period)])
-        self._setup_compiled()
+        # the monitor first: the workspace packs its stall detector's arrays
         self._escape = EscapeMonitor(self) if self.config.escape else None
+        self._setup_compiled()
 
     def _setup_command_limits(self) -> None:
         """Limits of every slot of ``q_ref_out`` in port units: range (±inf where there is none)

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .._views import unowned
 
 __all__ = [
     "KIND_BOX",
@@ -51,12 +52,13 @@ def segment_segment(
     p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray, c1: np.ndarray, c2: np.ndarray
 ) -> float:
     """Closest points ``c1`` on p1–q1 and ``c2`` on p2–q2; returns their distance [m]."""
-    d1 = q1 - p1
-    d2 = q2 - p2
-    r = p1 - p2
-    a = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]
-    e = d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2]
-    f = d2[0] * r[0] + d2[1] * r[1] + d2[2] * r[2]
+    # the directions and the offset as scalars (no temporary arrays: this runs per pair)
+    d10, d11, d12 = q1[0] - p1[0], q1[1] - p1[1], q1[2] - p1[2]
+    d20, d21, d22 = q2[0] - p2[0], q2[1] - p2[1], q2[2] - p2[2]
+    r0, r1, r2 = p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2]
+    a = d10 * d10 + d11 * d11 + d12 * d12
+    e = d20 * d20 + d21 * d21 + d22 * d22
+    f = d20 * r0 + d21 * r1 + d22 * r2
     if a <= EPS and e <= EPS:
         s = 0.0
         t = 0.0
@@ -64,12 +66,12 @@ def segment_segment(
         s = 0.0
         t = _clamp01(f / e)
     else:
-        c = d1[0] * r[0] + d1[1] * r[1] + d1[2] * r[2]
+        c = d10 * r0 + d11 * r1 + d12 * r2
         if e <= EPS:
             t = 0.0
             s = _clamp01(-c / a)
         else:
-            b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
+            b = d10 * d20 + d11 * d21 + d12 * d22
             denom = a * e - b * b
             s = _clamp01((b * f - c * e) / denom) if denom > EPS * a * e else 0.0
             t = (b * s + f) / e
@@ -79,9 +81,8 @@ def segment_segment(
             elif t > 1.0:
                 t = 1.0
                 s = _clamp01((b - c) / a)
-    for i in range(3):
-        c1[i] = p1[i] + s * d1[i]
-        c2[i] = p2[i] + t * d2[i]
+    c1[0], c1[1], c1[2] = p1[0] + s * d10, p1[1] + s * d11, p1[2] + s * d12
+    c2[0], c2[1], c2[2] = p2[0] + t * d20, p2[1] + t * d21, p2[2] + t * d22
     return math.sqrt((c1[0] - c2[0]) ** 2 + (c1[1] - c2[1]) ** 2 + (c1[2] - c2[2]) ** 2)
 
 
@@ -475,6 +476,24 @@ def collision_distances(
     the smallest distance found so far is not computed exactly: its ``dist`` is that bound
     (≥ ``influence``), so the smallest distance and every distance below ``influence`` are
     exact."""
+    scratch = np.empty(48)
+    return int(_distances(
+        oMi, joint, local, kind, param, bound, pairs, influence, world, dist, wa, wb, normal,
+        scratch,
+    ))  # fmt: skip
+
+
+@njit(cache=True)
+def _distances(  # type: ignore[no-untyped-def]
+    oMi, joint, local, kind, param, bound, pairs, influence, world, dist, wa, wb, normal, scratch
+):  # fmt: skip
+    """:func:`collision_distances` with the 48 floats of ``scratch``; every array used without
+    its owner (``_views.unowned``: the caller holds them), so that the views of the pairs'
+    poses, witnesses and scratch count no references (≈ 100 ns a pair)."""
+    oMi, joint, local, kind = unowned(oMi), unowned(joint), unowned(local), unowned(kind)
+    param, bound, pairs, world = unowned(param), unowned(bound), unowned(pairs), unowned(world)
+    dist, wa, wb, normal = unowned(dist), unowned(wa), unowned(wb), unowned(normal)
+    scratch = unowned(scratch)
     ns = joint.shape[0]
     for s in range(ns):
         M = oMi[joint[s]]
@@ -486,7 +505,6 @@ def collision_distances(
         world[s, 3, 0] = world[s, 3, 1] = world[s, 3, 2] = 0.0
         world[s, 3, 3] = 1.0
     npairs = pairs.shape[0]
-    scratch = np.empty(48)
     # pass 1: bounding-sphere bounds (contiguous centres, no views); the pair of the smallest
     # is computed exactly first, so that "best" is small early
     centre = np.empty((ns, 3))
