@@ -43,17 +43,24 @@ def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
             L[i, j] = v / d
     X = B.copy()
     r = B.shape[1]
-    for c in range(r):
-        for i in range(m):  # L y = b
-            v = X[i, c]
-            for k in range(i):
-                v -= L[i, k] * X[k, c]
-            X[i, c] = v / L[i, i]
-        for i in range(m - 1, -1, -1):  # Lᵀ x = y
-            v = X[i, c]
-            for k in range(i + 1, m):
-                v -= L[k, i] * X[k, c]
-            X[i, c] = v / L[i, i]
+    # row operations over the r right-hand sides at once: per entry the same operations in
+    # the same order as one column at a time (the same rounding), in contiguous rows
+    for i in range(m):  # L Y = B
+        for k in range(i):
+            f = L[i, k]
+            for c in range(r):
+                X[i, c] -= f * X[k, c]
+        d = L[i, i]
+        for c in range(r):
+            X[i, c] /= d
+    for i in range(m - 1, -1, -1):  # Lᵀ X = Y
+        for k in range(i + 1, m):
+            f = L[k, i]
+            for c in range(r):
+                X[i, c] -= f * X[k, c]
+        d = L[i, i]
+        for c in range(r):
+            X[i, c] /= d
     return X
 
 
