@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
-from .eigen import extreme_eigenvalues
+from .eigen import extreme_eigenvalues, largest_eigenvalue
 
 __all__ = ["damped_pinv", "solve_step_compiled"]
 
@@ -65,6 +65,19 @@ def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def _nonzero_columns(J: np.ndarray) -> int:
+    """The number of columns of ``J`` with a nonzero entry (an upper bound of its rank)."""
+    m, k = J.shape
+    count = 0
+    for c in range(k):
+        for i in range(m):
+            if J[i, c] != 0.0:
+                count += 1
+                break
+    return count
+
+
+@njit(cache=True)
 def _damped_gram(
     J: np.ndarray, threshold: float, max_damping: float
 ) -> tuple[np.ndarray, float, float, bool]:
@@ -80,9 +93,13 @@ def _damped_gram(
                 v += J[i, c] * J[j, c]
             A[i, j] = v
             A[j, i] = v
-    w_min, w_max = extreme_eigenvalues(A)
+    if _nonzero_columns(J) >= m:
+        w_min, w_max = extreme_eigenvalues(A)
+        sigma_min = math.sqrt(max(w_min, 0.0))
+    else:  # rank < m: σ_min = 0 exactly, only σ_max to compute (see .damping)
+        w_max = largest_eigenvalue(A)
+        sigma_min = 0.0
     sigma_max = math.sqrt(max(w_max, 0.0))
-    sigma_min = math.sqrt(max(w_min, 0.0)) if k >= m else 0.0
     lam = 0.0
     if sigma_min < threshold:
         ratio = sigma_min / threshold

@@ -49,13 +49,15 @@ class DampedInverse:
 
 def damped_inverse(J: np.ndarray, damping: Damping) -> DampedInverse:
     """Damped pseudo-inverse of ``J`` (m × k). The smallest singular value is the m-th one
-    (rows ≤ columns for every task stack of this solver; fewer columns than rows count the
-    missing directions as σ = 0)."""
+    (rows ≤ columns for every task stack of this solver); fewer nonzero columns than rows
+    (e.g. collision rows, whose columns of the vehicle and of joints moving both links are
+    exactly 0) bound the rank below m: σ_min = 0 exactly, not the rounding noise the SVD
+    gives for it."""
     m, k = J.shape
     if m == 0 or k == 0:
         return DampedInverse(np.zeros((k, m)), np.zeros(0), 1.0 if m == 0 else 0.0, 0.0)
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    sigma_min = float(s[-1]) if k >= m else 0.0
+    sigma_min = float(s[-1]) if int(np.count_nonzero(np.any(J != 0.0, axis=0))) >= m else 0.0
     sigma_max = float(s[0])
     lam = damping.lambda_sq(sigma_min)
     denom = s * s + lam

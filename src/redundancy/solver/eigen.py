@@ -28,7 +28,12 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 
-__all__ = ["extreme_eigenvalues", "lowest_eigenvalue", "tridiagonal_eigenvalues"]
+__all__ = [
+    "extreme_eigenvalues",
+    "largest_eigenvalue",
+    "lowest_eigenvalue",
+    "tridiagonal_eigenvalues",
+]
 
 EPS = 2.220446049250313e-16
 MAX_SWEEPS = 60  # QL iterations per eigenvalue (2–3 are typical); then the best estimate is kept
@@ -135,12 +140,10 @@ def tridiagonal_eigenvalues(d: np.ndarray, e: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
-    """(smallest, largest) eigenvalue of the symmetric matrix ``A`` (m × m; only its lower
-    triangle is read; ``A`` is not changed); (0, 0) for m = 0."""
+def _tridiagonal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Diagonal d and sub-diagonal e (``e[i]`` couples rows i − 1 and i, ``e[0]`` = 0) of a
+    symmetric tridiagonal matrix similar to ``A`` (m ≥ 1; lower triangle read), by Householder."""
     m = A.shape[0]
-    if m == 0:
-        return 0.0, 0.0
     W = A.copy()
     d = np.empty(m)
     e = np.zeros(m)
@@ -188,7 +191,13 @@ def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
         d[i] = W[i, i]
     if m >= 2:
         e[m - 1] = W[m - 1, m - 2]
-    # Gershgorin bounds of T, then Laguerre from each
+    return d, e
+
+
+@njit(cache=True)
+def _gershgorin(d: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """e², and the Gershgorin bounds (lo, hi) of the tridiagonal (d, e)."""
+    m = d.shape[0]
     e2 = np.empty(m)
     lo = np.inf
     hi = -np.inf
@@ -197,6 +206,18 @@ def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
         radius = (abs(e[i]) if i > 0 else 0.0) + (abs(e[i + 1]) if i + 1 < m else 0.0)
         lo = min(lo, d[i] - radius)
         hi = max(hi, d[i] + radius)
+    return e2, lo, hi
+
+
+@njit(cache=True)
+def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
+    """(smallest, largest) eigenvalue of the symmetric matrix ``A`` (m × m; only its lower
+    triangle is read; ``A`` is not changed); (0, 0) for m = 0."""
+    m = A.shape[0]
+    if m == 0:
+        return 0.0, 0.0
+    d, e = _tridiagonal(A)
+    e2, lo, hi = _gershgorin(d, e)
     scale = max(abs(lo), abs(hi))
     low, ok_low = lowest_eigenvalue(d, e2, 1.0, lo, scale)
     high, ok_high = lowest_eigenvalue(d, e2, -1.0, -hi, scale)
@@ -211,3 +232,22 @@ def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
         if d[i] > hi:
             hi = d[i]
     return lo, hi
+
+
+@njit(cache=True)
+def largest_eigenvalue(A: np.ndarray) -> float:
+    """The largest eigenvalue of the symmetric matrix ``A`` (as :func:`extreme_eigenvalues`,
+    without the smallest one: for a Gram matrix known to be singular); 0 for m = 0."""
+    m = A.shape[0]
+    if m == 0:
+        return 0.0
+    d, e = _tridiagonal(A)
+    e2, lo, hi = _gershgorin(d, e)
+    high, ok = lowest_eigenvalue(d, e2, -1.0, -hi, max(abs(lo), abs(hi)))
+    if ok:
+        return -high
+    tridiagonal_eigenvalues(d, e)
+    top = d[0]
+    for i in range(1, m):
+        top = max(top, d[i])
+    return top
