@@ -26,8 +26,8 @@ REPAIR_REG = 1e-9  # as in .step
 
 
 @njit(cache=True)
-def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """X with A X = B for a symmetric positive-definite A (m × m; B m × r), by Cholesky."""
+def _cholesky(A: np.ndarray) -> np.ndarray:
+    """L (lower triangular) with A = L Lᵀ for a symmetric positive-definite A (m × m)."""
     m = A.shape[0]
     L = np.zeros((m, m))
     for j in range(m):
@@ -41,11 +41,17 @@ def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
             for k in range(j):
                 v -= L[i, k] * L[j, k]
             L[i, j] = v / d
-    X = B.copy()
-    r = B.shape[1]
-    # row operations over the r right-hand sides at once: per entry the same operations in
-    # the same order as one column at a time (the same rounding), in contiguous rows
-    for i in range(m):  # L Y = B
+    return L
+
+
+@njit(cache=True)
+def _forward(L: np.ndarray, X: np.ndarray) -> None:
+    """X ← L⁻¹ X in place (L lower triangular m × m, X m × r). Row operations over the r
+    right-hand sides at once: per entry the same operations in the same order as one column
+    at a time (the same rounding), in contiguous rows."""
+    m = L.shape[0]
+    r = X.shape[1]
+    for i in range(m):
         for k in range(i):
             f = L[i, k]
             for c in range(r):
@@ -53,7 +59,14 @@ def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
         d = L[i, i]
         for c in range(r):
             X[i, c] /= d
-    for i in range(m - 1, -1, -1):  # Lᵀ X = Y
+
+
+@njit(cache=True)
+def _backward(L: np.ndarray, X: np.ndarray) -> None:
+    """X ← L⁻ᵀ X in place (as :func:`_forward`)."""
+    m = L.shape[0]
+    r = X.shape[1]
+    for i in range(m - 1, -1, -1):
         for k in range(i + 1, m):
             f = L[k, i]
             for c in range(r):
@@ -61,6 +74,15 @@ def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
         d = L[i, i]
         for c in range(r):
             X[i, c] /= d
+
+
+@njit(cache=True)
+def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """X with A X = B for a symmetric positive-definite A (m × m; B m × r), by Cholesky."""
+    L = _cholesky(A)
+    X = B.copy()
+    _forward(L, X)
+    _backward(L, X)
     return X
 
 
@@ -79,11 +101,13 @@ def _nonzero_columns(J: np.ndarray) -> int:
 
 @njit(cache=True)
 def _damped_gram(
-    J: np.ndarray, threshold: float, max_damping: float
+    J: np.ndarray, threshold: float, max_damping: float, need_max: bool = True
 ) -> tuple[np.ndarray, float, float, bool]:
     """J Jᵀ + λ² I (λ² from σ_min as in :mod:`.damping`), σ_min/σ_max, σ_max, and whether J is
     zero; σᵢ² are the eigenvalues of J Jᵀ (:mod:`.eigen`: ``np.linalg.eigvalsh``'s values
-    at a fraction of its cost)."""
+    at a fraction of its cost). With fewer nonzero columns than rows σ_min = 0 exactly, so
+    λ² = λ_max² and σ_min/σ_max = 0 whatever σ_max is: without ``need_max`` no eigenvalue is
+    computed then (the σ_max returned is 0; "zero" is then: no nonzero entry)."""
     m, k = J.shape
     A = np.empty((m, m))
     for i in range(m):  # J Jᵀ in loops: a BLAS call costs more at these sizes
@@ -93,10 +117,15 @@ def _damped_gram(
                 v += J[i, c] * J[j, c]
             A[i, j] = v
             A[j, i] = v
-    if _nonzero_columns(J) >= m:
-        w_min, w_max = extreme_eigenvalues(A)
+    columns = _nonzero_columns(J)
+    if columns >= m:
+        w_min, w_max = extreme_eigenvalues(A, True)  # J Jᵀ: semidefinite
         sigma_min = math.sqrt(max(w_min, 0.0))
     else:  # rank < m: σ_min = 0 exactly, only σ_max to compute (see .damping)
+        if not need_max:
+            for i in range(m):
+                A[i, i] += max_damping * max_damping
+            return A, 0.0, 0.0, columns == 0
         w_max = largest_eigenvalue(A)
         sigma_min = 0.0
     sigma_max = math.sqrt(max(w_max, 0.0))
@@ -166,6 +195,8 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
     """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (see :func:`.step.dual_multipliers`: the same exact
     active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI)."""
     m = e0.shape[0]
+    if m == 0 or not np.max(e0) > DUAL_TOL:  # λ = 0 is optimal (the active set below: too)
+        return np.zeros(m)
     lam = _cholesky_solve(H, e0.reshape((m, 1))).reshape(m)
     positive = True
     for i in range(m):
@@ -260,6 +291,56 @@ def repaired(
 
 
 @njit(cache=True)
+def _mul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A B (m × r, r × c) in loops over contiguous rows: at these sizes (≤ 18 × 18) a BLAS
+    call with its allocation costs more than the products."""
+    m, r = A.shape
+    c = B.shape[1]
+    out = np.zeros((m, c))
+    for i in range(m):
+        for k in range(r):
+            f = A[i, k]
+            for j in range(c):
+                out[i, j] += f * B[k, j]
+    return out
+
+
+@njit(cache=True)
+def _mulv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """A x (m × r, r), in loops."""
+    m, r = A.shape
+    out = np.zeros(m)
+    for i in range(m):
+        v = 0.0
+        for k in range(r):
+            v += A[i, k] * x[k]
+        out[i] = v
+    return out
+
+
+@njit(cache=True)
+def _gram_null_space(G: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """N = I − Jᵀ G⁻¹ J (k × k; J m × k, G = J Jᵀ + λ²I = L Lᵀ its damped Gram matrix) by the
+    rank-m formula N = I − KᵀK with K = L⁻¹J (one triangular solve, half the product by
+    symmetry), without forming the pseudo-inverse Jᵀ G⁻¹ (k × m) nor a k × k × m product
+    with it. Returns N, K and L."""
+    m, k = J.shape
+    L = _cholesky(G)
+    K = J.copy()
+    _forward(L, K)
+    N = np.empty((k, k))
+    for i in range(k):
+        for j in range(i + 1):
+            v = 0.0
+            for r in range(m):
+                v += K[r, i] * K[r, j]
+            N[i, j] = -v
+            N[j, i] = -v
+        N[i, i] += 1.0
+    return N, K, L
+
+
+@njit(cache=True)
 def _three_level(
     J0: np.ndarray,
     e0: np.ndarray,
@@ -270,16 +351,20 @@ def _three_level(
     e2: np.ndarray,
     thr: float,
     lmax: float,
-) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, float, np.ndarray]:
     """Level 0 (the collision rows of the set, non-empty: the ones that bind at level 0 alone,
     then the ``pinned`` others in their null space) above levels 1 and 2 (see
-    :func:`.step._solve_three`). Returns y, the condition, level 0's null space and the rows
-    held as equalities."""
+    :func:`.step._solve_three`). Returns y, the condition and the rows held as equalities.
+
+    The same formulation as the reference, computed for a small level 0: every null space of a
+    damped Gram matrix G = J Jᵀ + λ²I by the rank-m formula of :func:`_gram_null_space`, and
+    when no row binds at level 0 alone (λ = 0: y₀ = 0) and every row is pinned, level 0b's
+    step y = Jᵀ G⁻¹ (e − J y₀) from the same factor (G = level 0's H)."""
     m0, k = J0.shape
-    H, full_condition, _, _ = _damped_gram(J0, thr, lmax)
+    H, full_condition, _, _ = _damped_gram(J0, thr, lmax, False)  # σ_max not used
     lam = dual_multipliers(H, e0)
-    y = lam @ J0
-    alone = np.minimum(e0, J0 @ y)  # what level 0 alone reached (see .step)
+    y = _mulv(J0.T.copy(), lam)
+    alone = np.minimum(e0, _mulv(J0, y))  # what level 0 alone reached (see .step)
     binding = np.zeros(m0, dtype=np.bool_)
     second = np.zeros(m0, dtype=np.bool_)
     for i in range(m0):
@@ -298,8 +383,7 @@ def _three_level(
     N = np.eye(k)
     condition = 1.0
     if n_bind == m0:
-        P0 = _cholesky_solve(H, J0).T.copy()
-        N = N - P0 @ J0
+        N, _, _ = _gram_null_space(H, J0)
         condition = full_condition
     elif n_bind > 0:
         Ja = np.empty((n_bind, k))
@@ -308,49 +392,52 @@ def _three_level(
             if lam[i] > 0.0:
                 Ja[ra] = J0[i]
                 ra += 1
-        Pa, condition, _ = damped_pinv(Ja, thr, lmax)
-        N = N - Pa @ Ja
+        Ga, condition, _, zero = _damped_gram(Ja, thr, lmax)
+        if not zero:
+            N, _, _ = _gram_null_space(Ga, Ja)
     if n_second > 0:
-        Jb = np.empty((n_second, k))
-        eb = np.empty(n_second)
-        rb = 0
-        for i in range(m0):
-            if second[i]:
-                Jb[rb] = J0[i]
-                eb[rb] = e0[i]
-                rb += 1
-        if n_bind == 0:  # N = I: no products with it
-            if n_second == m0:  # Jb = J0: its damped Gram matrix is H
-                Pb = _cholesky_solve(H, J0).T.copy()
-            else:
-                Pb, _, _ = damped_pinv(Jb, thr, lmax)
-            y = y + Pb @ (eb - Jb @ y)
-            N = N - Pb @ Jb
+        if n_bind == 0 and n_second == m0:  # Jb = J0: its damped Gram matrix is H
+            N, K, L = _gram_null_space(H, J0)
+            u = (e0 - _mulv(J0, y)).reshape((m0, 1))
+            _forward(L, u)
+            y = y + _mulv(K.T.copy(), u.reshape(m0))
         else:
-            A = Jb @ N
-            Pb, _, _ = damped_pinv(A, thr, lmax)
-            y = y + N @ (Pb @ (eb - Jb @ y))
-            N = N @ (np.eye(k) - Pb @ A)
-    N0 = N.copy()
-    reached = np.minimum(e0, J0 @ y)  # level 0b's compromise, inside the margin at least alone
+            Jb = np.empty((n_second, k))
+            eb = np.empty(n_second)
+            rb = 0
+            for i in range(m0):
+                if second[i]:
+                    Jb[rb] = J0[i]
+                    eb[rb] = e0[i]
+                    rb += 1
+            if n_bind == 0:  # N = I: no products with it
+                Pb, _, _ = damped_pinv(Jb, thr, lmax)
+                y = y + _mulv(Pb, eb - _mulv(Jb, y))
+                N = N - _mul(Pb, Jb)
+            else:
+                A = _mul(Jb, N)
+                Pb, _, _ = damped_pinv(A, thr, lmax)
+                y = y + _mulv(N, _mulv(Pb, eb - _mulv(Jb, y)))
+                N = _mul(N, np.eye(k) - _mul(Pb, A))
+    reached = np.minimum(e0, _mulv(J0, y))  # level 0b's compromise, at least alone inside
     for i in range(m0):
         if e0[i] > 0.0:
             reached[i] = max(reached[i], alone[i])
     if J1.shape[0] > 0:
-        A = J1 @ N
+        A = _mul(J1, N)
         P1, c1, _ = damped_pinv(A, thr, lmax)
-        y = y + N @ (P1 @ (e1 - J1 @ y))
-        N = N @ (np.eye(k) - P1 @ A)
+        y = y + _mulv(N, _mulv(P1, e1 - _mulv(J1, y)))
+        N = _mul(N, np.eye(k) - _mul(P1, A))
         condition = min(condition, c1)
     if J2.shape[0] > 0:
-        A = J2 @ N
-        z, c2, projected = damped_solve(A, e2 - J2 @ y, thr, lmax)
-        y = y + N @ z
+        A = _mul(J2, N)
+        z, c2, projected = damped_solve(A, e2 - _mulv(J2, y), thr, lmax)
+        y = y + _mulv(N, z)
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
     y = repaired(y, J0, reached, J1, thr, lmax)
-    return y, condition, N0, held
+    return y, condition, held
 
 
 @njit(cache=True)
@@ -452,7 +539,7 @@ def solve_step_compiled(
                 pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition, _, held = _three_level(
+            y, condition, held = _three_level(
                 J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping
             )
             for r in range(m0):

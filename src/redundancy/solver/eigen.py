@@ -210,16 +210,20 @@ def _gershgorin(d: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, float, float]
 
 
 @njit(cache=True)
-def extreme_eigenvalues(A: np.ndarray) -> tuple[float, float]:
+def extreme_eigenvalues(A: np.ndarray, semidefinite: bool = False) -> tuple[float, float]:
     """(smallest, largest) eigenvalue of the symmetric matrix ``A`` (m × m; only its lower
-    triangle is read; ``A`` is not changed); (0, 0) for m = 0."""
+    triangle is read; ``A`` is not changed); (0, 0) for m = 0. ``semidefinite``: A is known
+    to be positive semidefinite (a Gram matrix), so the smallest eigenvalue's iteration starts
+    at max(Gershgorin bound, 0) — next to a small eigenvalue instead of far left of it (a
+    pivot of T − 0·I that is not positive means λ_min ≤ 0 by rounding: 0 is returned)."""
     m = A.shape[0]
     if m == 0:
         return 0.0, 0.0
     d, e = _tridiagonal(A)
     e2, lo, hi = _gershgorin(d, e)
     scale = max(abs(lo), abs(hi))
-    low, ok_low = lowest_eigenvalue(d, e2, 1.0, lo, scale)
+    start = max(lo, 0.0) if semidefinite else lo
+    low, ok_low = lowest_eigenvalue(d, e2, 1.0, start, scale)
     high, ok_high = lowest_eigenvalue(d, e2, -1.0, -hi, scale)
     if ok_low and ok_high:
         return low, -high
