@@ -108,15 +108,30 @@ def _damped_gram(
     at a fraction of its cost). With fewer nonzero columns than rows σ_min = 0 exactly, so
     λ² = λ_max² and σ_min/σ_max = 0 whatever σ_max is: without ``need_max`` no eigenvalue is
     computed then (the σ_max returned is 0; "zero" is then: no nonzero entry)."""
+    return _damped(_gram(J), J, threshold, max_damping, need_max)
+
+
+@njit(cache=True)
+def _gram(J: np.ndarray) -> np.ndarray:
+    """J Jᵀ (m × m), in loops: a BLAS call costs more at these sizes."""
     m, k = J.shape
     A = np.empty((m, m))
-    for i in range(m):  # J Jᵀ in loops: a BLAS call costs more at these sizes
+    for i in range(m):
         for j in range(i + 1):
             v = 0.0
             for c in range(k):
                 v += J[i, c] * J[j, c]
             A[i, j] = v
             A[j, i] = v
+    return A
+
+
+@njit(cache=True)
+def _damped(
+    A: np.ndarray, J: np.ndarray, threshold: float, max_damping: float, need_max: bool
+) -> tuple[np.ndarray, float, float, bool]:
+    """:func:`_damped_gram` from the Gram matrix ``A`` = J Jᵀ, damped in place."""
+    m = A.shape[0]
     columns = _nonzero_columns(J)
     if columns >= m:
         w_min, w_max = extreme_eigenvalues(A, True)  # J Jᵀ: semidefinite
@@ -163,8 +178,15 @@ def damped_solve(
     A, condition, sigma_max, zero = _damped_gram(J, threshold, max_damping)
     if zero:
         return np.zeros(J.shape[1]), 0.0, 0.0
-    z = _cholesky_solve(A, e.reshape((e.shape[0], 1)))
-    return z.reshape(z.shape[0]) @ J, condition, sigma_max  # Jᵀ z, on contiguous arrays
+    m, k = J.shape
+    z = np.empty(m)
+    _solve_spd(A, e, m, np.empty((m, m)), z)
+    y = np.zeros(k)  # Jᵀ z, by rows of J
+    for i in range(m):
+        f = z[i]
+        for c in range(k):
+            y[c] += f * J[i, c]
+    return y, condition, sigma_max
 
 
 @njit(cache=True)
@@ -191,27 +213,64 @@ def _two_level(
 
 
 @njit(cache=True)
+def _solve_spd(A: np.ndarray, b: np.ndarray, p: int, L: np.ndarray, x: np.ndarray) -> None:
+    """x[:p] with A[:p, :p] x = b[:p] (symmetric positive definite), by Cholesky into
+    L[:p, :p]: the operations of :func:`_cholesky_solve` for one right-hand side, without an
+    allocation."""
+    for j in range(p):
+        d = A[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        d = math.sqrt(max(d, 1e-300))
+        L[j, j] = d
+        for i in range(j + 1, p):
+            v = A[i, j]
+            for k in range(j):
+                v -= L[i, k] * L[j, k]
+            L[i, j] = v / d
+    for i in range(p):
+        v = b[i]
+        for k in range(i):
+            v -= L[i, k] * x[k]
+        x[i] = v / L[i, i]
+    for i in range(p - 1, -1, -1):
+        v = x[i]
+        for k in range(i + 1, p):
+            v -= L[k, i] * x[k]
+        x[i] = v / L[i, i]
+
+
+@njit(cache=True)
 def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
     """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (see :func:`.step.dual_multipliers`: the same exact
-    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI)."""
+    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI). Every work
+    array is allocated once, before the loops."""
     m = e0.shape[0]
+    lam = np.zeros(m)
     if m == 0 or not np.max(e0) > DUAL_TOL:  # λ = 0 is optimal (the active set below: too)
-        return np.zeros(m)
-    lam = _cholesky_solve(H, e0.reshape((m, 1))).reshape(m)
+        return lam
+    L = np.empty((m, m))
+    x = np.empty(m)
+    _solve_spd(H, e0, m, L, x)
     positive = True
     for i in range(m):
-        if not lam[i] > 0.0:
+        if not x[i] > 0.0:
             positive = False
     if positive:
-        return lam
-    lam = np.zeros(m)
+        return x
     free = np.zeros(m, dtype=np.bool_)
+    idx = np.empty(m, dtype=np.int64)
+    Hs = np.empty((m, m))
+    es = np.empty(m)
+    z = np.empty(m)
     for _ in range(3 * m + 1):
         best = -np.inf
         j = -1
         for i in range(m):
             if not free[i]:
-                w = e0[i] - np.dot(H[i], lam)
+                w = e0[i]
+                for c in range(m):
+                    w -= H[i, c] * lam[c]
                 if w > best:
                     best = w
                     j = i
@@ -219,23 +278,24 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
             break
         free[j] = True
         for _ in range(3 * m + 1):
-            idx = np.flatnonzero(free)
-            p = idx.shape[0]
-            Hs = np.empty((p, p))
-            es = np.empty((p, 1))
+            p = 0
+            for i in range(m):
+                if free[i]:
+                    idx[p] = i
+                    p += 1
             for r in range(p):
-                es[r, 0] = e0[idx[r]]
+                es[r] = e0[idx[r]]
                 for c in range(p):
                     Hs[r, c] = H[idx[r], idx[c]]
-            zs = _cholesky_solve(Hs, es)
-            z = np.zeros(m)
+            _solve_spd(Hs, es, p, L, x)
+            z[:] = 0.0
             positive = True
             for r in range(p):
-                z[idx[r]] = zs[r, 0]
-                if not zs[r, 0] > 0.0:
+                z[idx[r]] = x[r]
+                if not x[r] > 0.0:
                     positive = False
             if positive:
-                lam = z
+                lam[:] = z
                 break
             alpha = 1.0
             block = -1
@@ -246,7 +306,8 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
                     if ratio < alpha or block < 0:
                         alpha = ratio
                         block = i
-            lam = lam + alpha * (z - lam)
+            for i in range(m):
+                lam[i] = lam[i] + alpha * (z[i] - lam[i])
             for r in range(p):
                 i = idx[r]
                 if i == block or lam[i] <= DUAL_TOL:
@@ -259,34 +320,64 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
 def repaired(
     y: np.ndarray,
     J0: np.ndarray,
+    G0: np.ndarray,
     reached: np.ndarray,
     J1: np.ndarray,
     thr: float,
     lmax: float,
 ) -> np.ndarray:
     """y with J₀ y ≥ ``reached``: the smallest correction kept out of level 1 where a way
-    exists (see :func:`.step.repaired`)."""
-    m0 = J0.shape[0]
-    g = reached - J0 @ y
+    exists (see :func:`.step.repaired`); ``G0`` = J₀J₀ᵀ. With P = I − K₁ᵀK₁ (K₁ = L⁻¹J₁,
+    L Lᵀ = J₁J₁ᵀ + ρI) and M = K₁J₀ᵀ: H = J₀PJ₀ᵀ = G₀ − MᵀM and δ = PJ₀ᵀν = J₀ᵀν − K₁ᵀMν,
+    products of rank m₁ instead of k × k ones."""
+    m0, k = J0.shape
+    g = reached - _mulv(J0, y)
     worst = -np.inf
     for i in range(m0):
         worst = max(worst, g[i])
     if not worst > LIMIT_TOL:
         return y
-    D = J0.T.copy()
+    H = G0.copy()
     m1 = J1.shape[0]
+    K1 = np.zeros((m1, k))
+    M = np.zeros((m1, m0))
     if m1 > 0:
         G, _, _, _ = _damped_gram(J1, thr, lmax)  # J₁J₁ᵀ + λ²I
         for i in range(m1):
             G[i, i] += REPAIR_RHO
-        D = D - J1.T @ _cholesky_solve(G, J1 @ D)
-    H = J0 @ D
+        L = _cholesky(G)
+        K1[:] = J1
+        _forward(L, K1)
+        for r in range(m1):
+            for i in range(m0):
+                v = 0.0
+                for c in range(k):
+                    v += K1[r, c] * J0[i, c]
+                M[r, i] = v
+        for i in range(m0):
+            for j in range(i + 1):
+                v = 0.0
+                for r in range(m1):
+                    v += M[r, i] * M[r, j]
+                H[i, j] -= v
+                if j < i:
+                    H[j, i] -= v
     top = 1e-300
     for i in range(m0):
         top = max(top, H[i, i])
     for i in range(m0):
         H[i, i] += REPAIR_REG * top
-    out: np.ndarray = y + D @ dual_multipliers(H, g)
+    nu = dual_multipliers(H, g)
+    out = y.copy()
+    for i in range(m0):
+        if nu[i] != 0.0:
+            for c in range(k):
+                out[c] += J0[i, c] * nu[i]
+    if m1 > 0:
+        w = _mulv(M, nu)
+        for r in range(m1):
+            for c in range(k):
+                out[c] -= K1[r, c] * w[r]
     return out
 
 
@@ -361,7 +452,8 @@ def _three_level(
     when no row binds at level 0 alone (λ = 0: y₀ = 0) and every row is pinned, level 0b's
     step y = Jᵀ G⁻¹ (e − J y₀) from the same factor (G = level 0's H)."""
     m0, k = J0.shape
-    H, full_condition, _, _ = _damped_gram(J0, thr, lmax, False)  # σ_max not used
+    G0 = _gram(J0)
+    H, full_condition, _, _ = _damped(G0.copy(), J0, thr, lmax, False)  # no σ_max needed
     lam = dual_multipliers(H, e0)
     y = _mulv(J0.T.copy(), lam)
     alone = np.minimum(e0, _mulv(J0, y))  # what level 0 alone reached (see .step)
@@ -436,7 +528,7 @@ def _three_level(
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
-    y = repaired(y, J0, reached, J1, thr, lmax)
+    y = repaired(y, J0, G0, reached, J1, thr, lmax)
     return y, condition, held
 
 
