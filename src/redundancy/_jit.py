@@ -25,6 +25,7 @@ KERNEL_FILES = (
     "core/escape_path.py",
     "core/lead.py",
     "solver/compiled.py",
+    "solver/dense.py",
     "solver/eigen.py",
     "solver/differential.py",
     "solver/limit_avoidance.py",

@@ -14,7 +14,19 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .dense import (
+    cholesky,
+    cholesky_solve,
+    gram,
+    matmul,
+    matvec,
+    nonzero_columns,
+    solve_lower,
+    solve_spd,
+)
 from .eigen import extreme_eigenvalues, largest_eigenvalue
+
+_cholesky_solve = cholesky_solve  # the name the IK kernel imports
 
 __all__ = ["damped_pinv", "solve_step_compiled"]
 
@@ -26,80 +38,6 @@ REPAIR_REG = 1e-9  # as in .step
 
 
 @njit(cache=True)
-def _cholesky(A: np.ndarray) -> np.ndarray:
-    """L (lower triangular) with A = L Lᵀ for a symmetric positive-definite A (m × m)."""
-    m = A.shape[0]
-    L = np.zeros((m, m))
-    for j in range(m):
-        d = A[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        d = math.sqrt(max(d, 1e-300))
-        L[j, j] = d
-        for i in range(j + 1, m):
-            v = A[i, j]
-            for k in range(j):
-                v -= L[i, k] * L[j, k]
-            L[i, j] = v / d
-    return L
-
-
-@njit(cache=True)
-def _forward(L: np.ndarray, X: np.ndarray) -> None:
-    """X ← L⁻¹ X in place (L lower triangular m × m, X m × r). Row operations over the r
-    right-hand sides at once: per entry the same operations in the same order as one column
-    at a time (the same rounding), in contiguous rows."""
-    m = L.shape[0]
-    r = X.shape[1]
-    for i in range(m):
-        for k in range(i):
-            f = L[i, k]
-            for c in range(r):
-                X[i, c] -= f * X[k, c]
-        d = L[i, i]
-        for c in range(r):
-            X[i, c] /= d
-
-
-@njit(cache=True)
-def _backward(L: np.ndarray, X: np.ndarray) -> None:
-    """X ← L⁻ᵀ X in place (as :func:`_forward`)."""
-    m = L.shape[0]
-    r = X.shape[1]
-    for i in range(m - 1, -1, -1):
-        for k in range(i + 1, m):
-            f = L[k, i]
-            for c in range(r):
-                X[i, c] -= f * X[k, c]
-        d = L[i, i]
-        for c in range(r):
-            X[i, c] /= d
-
-
-@njit(cache=True)
-def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """X with A X = B for a symmetric positive-definite A (m × m; B m × r), by Cholesky."""
-    L = _cholesky(A)
-    X = B.copy()
-    _forward(L, X)
-    _backward(L, X)
-    return X
-
-
-@njit(cache=True)
-def _nonzero_columns(J: np.ndarray) -> int:
-    """The number of columns of ``J`` with a nonzero entry (an upper bound of its rank)."""
-    m, k = J.shape
-    count = 0
-    for c in range(k):
-        for i in range(m):
-            if J[i, c] != 0.0:
-                count += 1
-                break
-    return count
-
-
-@njit(cache=True)
 def _damped_gram(
     J: np.ndarray, threshold: float, max_damping: float, need_max: bool = True
 ) -> tuple[np.ndarray, float, float, bool]:
@@ -108,22 +46,7 @@ def _damped_gram(
     at a fraction of its cost). With fewer nonzero columns than rows σ_min = 0 exactly, so
     λ² = λ_max² and σ_min/σ_max = 0 whatever σ_max is: without ``need_max`` no eigenvalue is
     computed then (the σ_max returned is 0; "zero" is then: no nonzero entry)."""
-    return _damped(_gram(J), J, threshold, max_damping, need_max)
-
-
-@njit(cache=True)
-def _gram(J: np.ndarray) -> np.ndarray:
-    """J Jᵀ (m × m), in loops: a BLAS call costs more at these sizes."""
-    m, k = J.shape
-    A = np.empty((m, m))
-    for i in range(m):
-        for j in range(i + 1):
-            v = 0.0
-            for c in range(k):
-                v += J[i, c] * J[j, c]
-            A[i, j] = v
-            A[j, i] = v
-    return A
+    return _damped(gram(J), J, threshold, max_damping, need_max)
 
 
 @njit(cache=True)
@@ -132,7 +55,7 @@ def _damped(
 ) -> tuple[np.ndarray, float, float, bool]:
     """:func:`_damped_gram` from the Gram matrix ``A`` = J Jᵀ, damped in place."""
     m = A.shape[0]
-    columns = _nonzero_columns(J)
+    columns = nonzero_columns(J)
     if columns >= m:
         w_min, w_max = extreme_eigenvalues(A, True)  # J Jᵀ: semidefinite
         sigma_min = math.sqrt(max(w_min, 0.0))
@@ -167,7 +90,7 @@ def damped_pinv(
     A, condition, sigma_max, zero = _damped_gram(J, threshold, max_damping)
     if zero:
         return np.zeros((J.shape[1], J.shape[0])), 0.0, 0.0
-    return _cholesky_solve(A, J).T.copy(), condition, sigma_max
+    return cholesky_solve(A, J).T.copy(), condition, sigma_max
 
 
 @njit(cache=True)
@@ -180,7 +103,7 @@ def damped_solve(
         return np.zeros(J.shape[1]), 0.0, 0.0
     m, k = J.shape
     z = np.empty(m)
-    _solve_spd(A, e, m, np.empty((m, m)), z)
+    solve_spd(A, e, m, np.empty((m, m)), z)
     y = np.zeros(k)  # Jᵀ z, by rows of J
     for i in range(m):
         f = z[i]
@@ -213,34 +136,6 @@ def _two_level(
 
 
 @njit(cache=True)
-def _solve_spd(A: np.ndarray, b: np.ndarray, p: int, L: np.ndarray, x: np.ndarray) -> None:
-    """x[:p] with A[:p, :p] x = b[:p] (symmetric positive definite), by Cholesky into
-    L[:p, :p]: the operations of :func:`_cholesky_solve` for one right-hand side, without an
-    allocation."""
-    for j in range(p):
-        d = A[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        d = math.sqrt(max(d, 1e-300))
-        L[j, j] = d
-        for i in range(j + 1, p):
-            v = A[i, j]
-            for k in range(j):
-                v -= L[i, k] * L[j, k]
-            L[i, j] = v / d
-    for i in range(p):
-        v = b[i]
-        for k in range(i):
-            v -= L[i, k] * x[k]
-        x[i] = v / L[i, i]
-    for i in range(p - 1, -1, -1):
-        v = x[i]
-        for k in range(i + 1, p):
-            v -= L[k, i] * x[k]
-        x[i] = v / L[i, i]
-
-
-@njit(cache=True)
 def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
     """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (see :func:`.step.dual_multipliers`: the same exact
     active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI). Every work
@@ -251,7 +146,7 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
         return lam
     L = np.empty((m, m))
     x = np.empty(m)
-    _solve_spd(H, e0, m, L, x)
+    solve_spd(H, e0, m, L, x)
     positive = True
     for i in range(m):
         if not x[i] > 0.0:
@@ -287,7 +182,7 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
                 es[r] = e0[idx[r]]
                 for c in range(p):
                     Hs[r, c] = H[idx[r], idx[c]]
-            _solve_spd(Hs, es, p, L, x)
+            solve_spd(Hs, es, p, L, x)
             z[:] = 0.0
             positive = True
             for r in range(p):
@@ -331,7 +226,7 @@ def repaired(
     L Lᵀ = J₁J₁ᵀ + ρI) and M = K₁J₀ᵀ: H = J₀PJ₀ᵀ = G₀ − MᵀM and δ = PJ₀ᵀν = J₀ᵀν − K₁ᵀMν,
     products of rank m₁ instead of k × k ones."""
     m0, k = J0.shape
-    g = reached - _mulv(J0, y)
+    g = reached - matvec(J0, y)
     worst = -np.inf
     for i in range(m0):
         worst = max(worst, g[i])
@@ -345,9 +240,9 @@ def repaired(
         G, _, _, _ = _damped_gram(J1, thr, lmax)  # J₁J₁ᵀ + λ²I
         for i in range(m1):
             G[i, i] += REPAIR_RHO
-        L = _cholesky(G)
+        L = cholesky(G)
         K1[:] = J1
-        _forward(L, K1)
+        solve_lower(L, K1)
         for r in range(m1):
             for i in range(m0):
                 v = 0.0
@@ -374,38 +269,10 @@ def repaired(
             for c in range(k):
                 out[c] += J0[i, c] * nu[i]
     if m1 > 0:
-        w = _mulv(M, nu)
+        w = matvec(M, nu)
         for r in range(m1):
             for c in range(k):
                 out[c] -= K1[r, c] * w[r]
-    return out
-
-
-@njit(cache=True)
-def _mul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A B (m × r, r × c) in loops over contiguous rows: at these sizes (≤ 18 × 18) a BLAS
-    call with its allocation costs more than the products."""
-    m, r = A.shape
-    c = B.shape[1]
-    out = np.zeros((m, c))
-    for i in range(m):
-        for k in range(r):
-            f = A[i, k]
-            for j in range(c):
-                out[i, j] += f * B[k, j]
-    return out
-
-
-@njit(cache=True)
-def _mulv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """A x (m × r, r), in loops."""
-    m, r = A.shape
-    out = np.zeros(m)
-    for i in range(m):
-        v = 0.0
-        for k in range(r):
-            v += A[i, k] * x[k]
-        out[i] = v
     return out
 
 
@@ -416,9 +283,9 @@ def _gram_null_space(G: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarr
     symmetry), without forming the pseudo-inverse Jᵀ G⁻¹ (k × m) nor a k × k × m product
     with it. Returns N, K and L."""
     m, k = J.shape
-    L = _cholesky(G)
+    L = cholesky(G)
     K = J.copy()
-    _forward(L, K)
+    solve_lower(L, K)
     N = np.empty((k, k))
     for i in range(k):
         for j in range(i + 1):
@@ -452,11 +319,11 @@ def _three_level(
     when no row binds at level 0 alone (λ = 0: y₀ = 0) and every row is pinned, level 0b's
     step y = Jᵀ G⁻¹ (e − J y₀) from the same factor (G = level 0's H)."""
     m0, k = J0.shape
-    G0 = _gram(J0)
+    G0 = gram(J0)
     H, full_condition, _, _ = _damped(G0.copy(), J0, thr, lmax, False)  # no σ_max needed
     lam = dual_multipliers(H, e0)
-    y = _mulv(J0.T.copy(), lam)
-    alone = np.minimum(e0, _mulv(J0, y))  # what level 0 alone reached (see .step)
+    y = matvec(J0.T.copy(), lam)
+    alone = np.minimum(e0, matvec(J0, y))  # what level 0 alone reached (see .step)
     binding = np.zeros(m0, dtype=np.bool_)
     second = np.zeros(m0, dtype=np.bool_)
     for i in range(m0):
@@ -490,9 +357,9 @@ def _three_level(
     if n_second > 0:
         if n_bind == 0 and n_second == m0:  # Jb = J0: its damped Gram matrix is H
             N, K, L = _gram_null_space(H, J0)
-            u = (e0 - _mulv(J0, y)).reshape((m0, 1))
-            _forward(L, u)
-            y = y + _mulv(K.T.copy(), u.reshape(m0))
+            u = (e0 - matvec(J0, y)).reshape((m0, 1))
+            solve_lower(L, u)
+            y = y + matvec(K.T.copy(), u.reshape(m0))
         else:
             Jb = np.empty((n_second, k))
             eb = np.empty(n_second)
@@ -504,27 +371,27 @@ def _three_level(
                     rb += 1
             if n_bind == 0:  # N = I: no products with it
                 Pb, _, _ = damped_pinv(Jb, thr, lmax)
-                y = y + _mulv(Pb, eb - _mulv(Jb, y))
-                N = N - _mul(Pb, Jb)
+                y = y + matvec(Pb, eb - matvec(Jb, y))
+                N = N - matmul(Pb, Jb)
             else:
-                A = _mul(Jb, N)
+                A = matmul(Jb, N)
                 Pb, _, _ = damped_pinv(A, thr, lmax)
-                y = y + _mulv(N, _mulv(Pb, eb - _mulv(Jb, y)))
-                N = _mul(N, np.eye(k) - _mul(Pb, A))
-    reached = np.minimum(e0, _mulv(J0, y))  # level 0b's compromise, at least alone inside
+                y = y + matvec(N, matvec(Pb, eb - matvec(Jb, y)))
+                N = matmul(N, np.eye(k) - matmul(Pb, A))
+    reached = np.minimum(e0, matvec(J0, y))  # level 0b's compromise, at least alone inside
     for i in range(m0):
         if e0[i] > 0.0:
             reached[i] = max(reached[i], alone[i])
     if J1.shape[0] > 0:
-        A = _mul(J1, N)
+        A = matmul(J1, N)
         P1, c1, _ = damped_pinv(A, thr, lmax)
-        y = y + _mulv(N, _mulv(P1, e1 - _mulv(J1, y)))
-        N = _mul(N, np.eye(k) - _mul(P1, A))
+        y = y + matvec(N, matvec(P1, e1 - matvec(J1, y)))
+        N = matmul(N, np.eye(k) - matmul(P1, A))
         condition = min(condition, c1)
     if J2.shape[0] > 0:
-        A = _mul(J2, N)
-        z, c2, projected = damped_solve(A, e2 - _mulv(J2, y), thr, lmax)
-        y = y + _mulv(N, z)
+        A = matmul(J2, N)
+        z, c2, projected = damped_solve(A, e2 - matvec(J2, y), thr, lmax)
+        y = y + matvec(N, z)
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
@@ -631,9 +498,7 @@ def solve_step_compiled(
                 pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition, held = _three_level(
-                J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping
-            )
+            y, condition, held = _three_level(J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping)
             for r in range(m0):
                 bound[order0[r]] = held[r]
         elif k > 0:

@@ -151,6 +151,8 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
     active set (Lawson–Hanson): start from λ = 0, free the row of largest gradient, solve on
     the free rows, step back to the boundary when a free λ turns ≤ 0."""
     m = H.shape[0]
+    if m == 0 or not float(np.max(e0)) > DUAL_TOL:
+        return np.zeros(m)  # λ = 0 is optimal: what the active set below returns
     lam = np.linalg.solve(H, e0)
     if np.all(lam > 0.0):
         return lam

@@ -1,0 +1,171 @@
+"""Small dense linear algebra for the compiled solver (numba): Cholesky factor and solves, Gram
+matrices and products in plain loops.
+
+At the solver's sizes (≤ ~30 rows, 18 columns) a BLAS call with its allocation and dispatch
+costs more than the arithmetic, and LAPACK's solvers add workspace queries and checks; these
+loops run over contiguous rows and allocate only their results.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+
+__all__ = [
+    "cholesky",
+    "cholesky_solve",
+    "factor_into",
+    "gram",
+    "matmul",
+    "matvec",
+    "nonzero_columns",
+    "solve_lower",
+    "solve_spd",
+    "solve_upper",
+]
+
+
+@njit(cache=True)
+def factor_into(A: np.ndarray, p: int, L: np.ndarray) -> None:
+    """The Cholesky factor of A[:p, :p] (symmetric positive definite) into the lower triangle
+    of L[:p, :p] (A = L Lᵀ; pivots below 1e-300 clamped)."""
+    for j in range(p):
+        d = A[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        d = math.sqrt(max(d, 1e-300))
+        L[j, j] = d
+        for i in range(j + 1, p):
+            v = A[i, j]
+            for k in range(j):
+                v -= L[i, k] * L[j, k]
+            L[i, j] = v / d
+
+
+@njit(cache=True)
+def cholesky(A: np.ndarray) -> np.ndarray:
+    """L (lower triangular) with A = L Lᵀ for a symmetric positive-definite A (m × m)."""
+    m = A.shape[0]
+    L = np.zeros((m, m))
+    factor_into(A, m, L)
+    return L
+
+
+@njit(cache=True)
+def solve_lower(L: np.ndarray, X: np.ndarray) -> None:
+    """X ← L⁻¹ X in place (L lower triangular m × m, X m × r). Row operations over the r
+    right-hand sides at once: per entry the same operations in the same order as one column
+    at a time (the same rounding), in contiguous rows."""
+    m = L.shape[0]
+    r = X.shape[1]
+    for i in range(m):
+        for k in range(i):
+            f = L[i, k]
+            for c in range(r):
+                X[i, c] -= f * X[k, c]
+        d = L[i, i]
+        for c in range(r):
+            X[i, c] /= d
+
+
+@njit(cache=True)
+def solve_upper(L: np.ndarray, X: np.ndarray) -> None:
+    """X ← L⁻ᵀ X in place (as :func:`solve_lower`)."""
+    m = L.shape[0]
+    r = X.shape[1]
+    for i in range(m - 1, -1, -1):
+        for k in range(i + 1, m):
+            f = L[k, i]
+            for c in range(r):
+                X[i, c] -= f * X[k, c]
+        d = L[i, i]
+        for c in range(r):
+            X[i, c] /= d
+
+
+@njit(cache=True)
+def cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """X with A X = B for a symmetric positive-definite A (m × m; B m × r), by Cholesky."""
+    L = cholesky(A)
+    X = B.copy()
+    solve_lower(L, X)
+    solve_upper(L, X)
+    return X
+
+
+@njit(cache=True)
+def nonzero_columns(J: np.ndarray) -> int:
+    """The number of columns of ``J`` with a nonzero entry (an upper bound of its rank)."""
+    m, k = J.shape
+    count = 0
+    for c in range(k):
+        for i in range(m):
+            if J[i, c] != 0.0:
+                count += 1
+                break
+    return count
+
+
+@njit(cache=True)
+def gram(J: np.ndarray) -> np.ndarray:
+    """J Jᵀ (m × m), in loops: a BLAS call costs more at these sizes."""
+    m, k = J.shape
+    A = np.empty((m, m))
+    for i in range(m):
+        for j in range(i + 1):
+            v = 0.0
+            for c in range(k):
+                v += J[i, c] * J[j, c]
+            A[i, j] = v
+            A[j, i] = v
+    return A
+
+
+@njit(cache=True)
+def solve_spd(A: np.ndarray, b: np.ndarray, p: int, L: np.ndarray, x: np.ndarray) -> None:
+    """x[:p] with A[:p, :p] x = b[:p] (symmetric positive definite), by Cholesky into
+    L[:p, :p]: the operations of :func:`cholesky_solve` for one right-hand side, without an
+    allocation."""
+    factor_into(A, p, L)
+    for i in range(p):
+        v = b[i]
+        for k in range(i):
+            v -= L[i, k] * x[k]
+        x[i] = v / L[i, i]
+    for i in range(p - 1, -1, -1):
+        v = x[i]
+        for k in range(i + 1, p):
+            v -= L[k, i] * x[k]
+        x[i] = v / L[i, i]
+
+
+@njit(cache=True)
+def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A B (m × r, r × c) in loops over contiguous rows: at these sizes (≤ 18 × 18) a BLAS
+    call with its allocation costs more than the products."""
+    m, r = A.shape
+    c = B.shape[1]
+    out = np.zeros((m, c))
+    for i in range(m):
+        for k in range(r):
+            f = A[i, k]
+            for j in range(c):
+                out[i, j] += f * B[k, j]
+    return out
+
+
+@njit(cache=True)
+def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """A x (m × r, r), in loops."""
+    m, r = A.shape
+    out = np.zeros(m)
+    for i in range(m):
+        v = 0.0
+        for k in range(r):
+            v += A[i, k] * x[k]
+        out[i] = v
+    return out
