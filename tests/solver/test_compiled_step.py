@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from redundancy.solver import Damping, StepProblem, StepResult, solve_step
-from redundancy.solver.compiled import solve_step_compiled
+from redundancy.solver.compiled import _damped_gram, solve_step_compiled
+from redundancy.solver.damping import damped_inverse
 
 from .test_step import DAMPING, N, problem
 
@@ -48,3 +49,46 @@ def test_compiled_and_reference_agree(roomy: bool) -> None:
         assert fast.iterations == ref.iterations
         assert fast.collision_active == ref.collision_active
         assert fast.scale == pytest.approx(ref.scale, abs=1e-12)
+
+
+@pytest.mark.parametrize("strict", [0, 6])
+def test_agree_on_a_level_0_of_more_rows_than_nonzero_columns(strict: int) -> None:
+    """Many collision rows on a few shared columns (pairs on two arms: the vehicle's and the
+    shared joints' columns are 0): level 0's Gram matrix is singular (σ_min = 0 exactly,
+    no eigenvalue computed for it), level 0b, the lower levels and the repair (with and
+    without level 1) in the rank-m formulas; the reference by its SVDs and 18 × 18 products."""
+    rng = np.random.default_rng(40 + strict)
+    used = 0
+    for trial in range(60):
+        mc = 12
+        cJ = np.zeros((mc, N))
+        cols = rng.choice(N, size=10, replace=False)
+        base = rng.normal(size=(4, 10))
+        cJ[:, cols] = rng.normal(size=(mc, 4)) @ base + 0.05 * rng.normal(size=(mc, 10))
+        cJ[:, cols[:2]] = 0.0  # eight nonzero columns, twelve rows
+        cb = rng.uniform(-0.004, 0.001 if trial % 2 else -0.001, mc)
+        p = problem(rng, m1=strict, m2=12, collision_J=cJ, collision_b=cb)
+        p.task_e = p.task_e * 10.0
+        ref = solve_step(p, DAMPING)
+        fast = compiled(p, DAMPING)
+        np.testing.assert_allclose(fast.dx, ref.dx, atol=1e-9)
+        assert fast.iterations == ref.iterations
+        assert fast.collision_active == ref.collision_active
+        used += ref.collision_active >= 9  # more level-0 rows than nonzero columns
+    assert used >= 10
+
+
+def test_a_stack_with_fewer_nonzero_columns_than_rows_has_sigma_min_zero() -> None:
+    rng = np.random.default_rng(5)
+    J = np.zeros((6, N))
+    J[:, :5] = rng.normal(size=(6, 5))
+    inv = damped_inverse(J, DAMPING)
+    assert inv.condition == 0.0
+    assert inv.lambda_sq == DAMPING.max_damping**2
+    A, condition, sigma_max, zero = _damped_gram(J, DAMPING.threshold, DAMPING.max_damping)
+    assert condition == 0.0 and not zero
+    assert sigma_max == pytest.approx(float(inv.sigma[0]), rel=1e-12)
+    np.testing.assert_allclose(A, J @ J.T + DAMPING.max_damping**2 * np.eye(6), atol=1e-15)
+    A, condition, sigma_max, zero = _damped_gram(J, DAMPING.threshold, DAMPING.max_damping, False)
+    assert (condition, sigma_max, zero) == (0.0, 0.0, False)
+    np.testing.assert_allclose(A, J @ J.T + DAMPING.max_damping**2 * np.eye(6), atol=1e-15)

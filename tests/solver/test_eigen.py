@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from redundancy.solver.eigen import extreme_eigenvalues, lowest_eigenvalue
+from redundancy.solver.eigen import extreme_eigenvalues, largest_eigenvalue, lowest_eigenvalue
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -66,3 +66,25 @@ def test_the_input_is_left_unchanged() -> None:
     before = A.copy()
     extreme_eigenvalues(A)
     np.testing.assert_array_equal(A, before)
+
+
+def test_gram_matrices_from_zero_and_the_largest_alone_agree_with_lapack() -> None:
+    """``semidefinite``: Laguerre from max(Gershgorin bound, 0); :func:`largest_eigenvalue`:
+    the top one without the bottom one (collision rows: more rows than nonzero columns)."""
+    rng = np.random.default_rng(7)
+    for trial in range(600):
+        m, k = (int(v) for v in rng.integers(1, 20, size=2))
+        J = rng.standard_normal((m, k)) * 10.0 ** rng.uniform(-3, 1)
+        if trial % 3 == 0 and m > 1:
+            J[0] = J[1]
+        if trial % 4 == 0 and m > 2:  # two tiny, close eigenvalues next to 0
+            J[2] = J[1] * (1 + 1e-6)
+        A = J @ J.T
+        w = np.linalg.eigvalsh(A)
+        scale = max(float(np.abs(w).max()), 1e-300)
+        low, high = extreme_eigenvalues(A, True)
+        assert abs(low - w[0]) <= 1e-13 * scale, (m, k, low, w[0])
+        assert abs(high - w[-1]) <= 1e-13 * scale, (m, k, high, w[-1])
+        assert abs(largest_eigenvalue(A) - w[-1]) <= 1e-13 * scale
+    assert largest_eigenvalue(np.zeros((0, 0))) == 0.0
+    assert largest_eigenvalue(np.ones((6, 6))) == pytest.approx(6.0, abs=1e-14)

@@ -251,7 +251,7 @@ def largest_eigenvalue(A: np.ndarray) -> float:
     if ok:
         return -high
     tridiagonal_eigenvalues(d, e)
-    top = d[0]
+    top: float = d[0]
     for i in range(1, m):
         top = max(top, d[i])
     return top
