@@ -286,14 +286,15 @@ def _gram_null_space(G: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarr
     L = cholesky(G)
     K = J.copy()
     solve_lower(L, K)
-    N = np.empty((k, k))
+    N = np.zeros((k, k))
+    for r in range(m):  # −Σᵣ KᵣᵢKᵣⱼ, the innermost loop over independent entries
+        for i in range(k):
+            f = K[r, i]
+            for j in range(i + 1):
+                N[i, j] -= f * K[r, j]
     for i in range(k):
-        for j in range(i + 1):
-            v = 0.0
-            for r in range(m):
-                v += K[r, i] * K[r, j]
-            N[i, j] = -v
-            N[j, i] = -v
+        for j in range(i):
+            N[j, i] = N[i, j]
         N[i, i] += 1.0
     return N, K, L
 

@@ -112,16 +112,20 @@ def nonzero_columns(J: np.ndarray) -> int:
 
 @njit(cache=True)
 def gram(J: np.ndarray) -> np.ndarray:
-    """J Jᵀ (m × m), in loops: a BLAS call costs more at these sizes."""
+    """J Jᵀ (m × m), in loops: a BLAS call costs more at these sizes. Each entry summed over
+    the columns in order, the innermost loop over independent entries (a row of the lower
+    triangle, from a contiguous Jᵀ), not along one entry's chain of dependent additions."""
     m, k = J.shape
-    A = np.empty((m, m))
+    JT = J.T.copy()
+    A = np.zeros((m, m))
     for i in range(m):
-        for j in range(i + 1):
-            v = 0.0
-            for c in range(k):
-                v += J[i, c] * J[j, c]
-            A[i, j] = v
-            A[j, i] = v
+        for c in range(k):
+            f = J[i, c]
+            for j in range(i + 1):
+                A[i, j] += f * JT[c, j]
+    for i in range(m):
+        for j in range(i):
+            A[j, i] = A[i, j]
     return A
 
 
@@ -160,12 +164,12 @@ def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """A x (m × r, r), in loops."""
+    """A x (m × r, r), in loops (each entry summed in order; the innermost loop over the
+    independent entries)."""
     m, r = A.shape
     out = np.zeros(m)
-    for i in range(m):
-        v = 0.0
-        for k in range(r):
-            v += A[i, k] * x[k]
-        out[i] = v
+    for k in range(r):
+        f = x[k]
+        for i in range(m):
+            out[i] += A[i, k] * f
     return out
