@@ -1,9 +1,13 @@
 """The solver step of :mod:`.step`, compiled with numba (the fast path of the control cycle).
 
-Same algorithm, same order of operations; :mod:`.step` is the readable reference and the tests
-compare the two. Inputs are preallocated arrays: the strict rows are the first ``m1`` rows of
-``sJ``/``se``, the level-2 rows the first ``m2`` of ``tJ``/``te``; swivel limits come as arrays
-over the arms with a flag ``sw_on``.
+Same algorithm, the same active sets and levels in the same order; :mod:`.step` is the readable
+reference and the tests compare the two. The arithmetic of level 0 is arranged for its size
+(damped inverses through their Cholesky factors, null spaces by the rank-m formula
+N = I − KᵀK, products in loops: docs/algorithms.md §14), equal to rounding.
+
+Inputs are preallocated arrays: the strict rows are the first ``m1`` rows of ``sJ``/``se``,
+the level-2 rows the first ``m2`` of ``tJ``/``te``; swivel limits come as arrays over the arms
+with a flag ``sw_on``.
 """
 
 from __future__ import annotations
