@@ -63,7 +63,6 @@ from ..model.ports import (
     final_target_to_pose,
     from_si,
     poses_from_port,
-    poses_to_port,
     to_si,
     validate,
 )
@@ -106,6 +105,22 @@ class _AxisTarget:
     values: npt.NDArray[np.intp]  # positions of the target values in the port (all but time)
 
 
+class _Kept:
+    """Port values of a settled generator's references, and which generator state they are."""
+
+    __slots__ = ("generator", "revision", "values")
+
+    def __init__(
+        self, generator: TrajectoryGenerator, revision: int, values: tuple[float, ...]
+    ) -> None:
+        self.generator = generator
+        self.revision = revision
+        self.values = values
+
+    def valid(self, generator: TrajectoryGenerator, revision: int) -> bool:
+        return self.generator is generator and self.revision == revision
+
+
 @register_component(COMPONENT)
 class TrajectoryCalculation(Component):
     """Quintic interpolation from the current references to each new final target (module
@@ -136,8 +151,10 @@ class TrajectoryCalculation(Component):
         self.generator: TrajectoryGenerator | None = None
         """The pure core, once the current values are captured (``None`` before)."""
         self._started_at: float | None = None  # the cycle both current values had come
-        self._current_poses: FloatArray | None = None
-        self._current_axes: FloatArray | None = None
+        self._current_poses_value: TimedDoubleSeq | None = None  # port units, converted
+        self._current_axes_value: TimedDoubleSeq | None = None  # when needed (a rebase)
+        self._kept_poses: _Kept | None = None  # the references while they are settled
+        self._kept_axes: _Kept | None = None  # (``_references``)
         self._hands: list[_HandTarget] = []
         self._axes: list[_AxisTarget] = []
         self._groups: list[AxisGroup] = []
@@ -152,6 +169,12 @@ class TrajectoryCalculation(Component):
         self._layout_poses_out = ports["xyzR_ref_out"]
         self._layout_axes_out = ports["redun_ref_out"]
         self._layout_flag = ports["plan_flag_out"]
+        out = self._layout_poses_out
+        self._pose_slots = [
+            (rotation.tolist(), position.tolist())
+            for rotation, position in zip(out.rotation_index, out.position_index, strict=True)
+        ]  # where each pose's rotation (row-major) and position go on xyzR_ref_out
+        self._pose_scale: list[float] = out.scale_from_si.tolist()
         guard_in_ports(self, ports)
         pose_names = self._layout_poses_out.pose_names
         self._hands = [
@@ -176,8 +199,9 @@ class TrajectoryCalculation(Component):
     def on_activated(self) -> None:
         self.generator = None
         self._started_at = None
-        self._current_poses = None
-        self._current_axes = None
+        self._current_poses_value = None
+        self._current_axes_value = None
+        self._kept_poses = self._kept_axes = None
 
     # ---------------------------------------------------------------------- cycle
     def on_execute(self, now: float) -> None:
@@ -190,14 +214,62 @@ class TrajectoryCalculation(Component):
                 self._hand_target(generator, hand, now)
             for axes in self._axes:
                 self._axis_target(generator, axes, now)
-            poses, axes_si = generator.sample(now)
-            self.xyzR_ref_out.write(
-                TimedDoubleSeq(now, poses_to_port(self._layout_poses_out, poses)), now
-            )
-            self.redun_ref_out.write(
-                TimedDoubleSeq(now, from_si(self._layout_axes_out, axes_si)), now
-            )
-            self.plan_flag_out.write(TimedDoubleSeq.of(now, now - self._started_at), now)
+            pose_values, axes_values = self._references(generator, now)
+            self.xyzR_ref_out.write(TimedDoubleSeq.of_floats(now, pose_values), now)
+            self.redun_ref_out.write(TimedDoubleSeq.of_floats(now, axes_values), now)
+            flag = (float(now - self._started_at),)
+            self.plan_flag_out.write(TimedDoubleSeq.of_floats(now, flag), now)
+
+    def _references(
+        self, generator: TrajectoryGenerator, now: float
+    ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The port values of the generator's sample at ``now`` (poses, axes). While no pose
+        (axis) moves they do not change until the generator's poses (axes) do (its
+        ``pose_revision``, ``axes_revision``): the values of the first settled cycle are kept
+        and given again."""
+        kept = self._kept_poses
+        revision = generator.pose_revision
+        if kept is not None and kept.valid(generator, revision) and generator.poses_settled(now):
+            poses = kept.values
+        else:
+            poses = self._pose_values(generator.pose_parts(now))
+            settled = generator.poses_settled(now)
+            self._kept_poses = _Kept(generator, revision, poses) if settled else None
+        kept = self._kept_axes
+        revision = generator.axes_revision
+        if kept is not None and kept.valid(generator, revision) and generator.axes_settled(now):
+            axes = kept.values
+        else:
+            axes = tuple(from_si(self._layout_axes_out, generator.sample_axes(now)).tolist())
+            settled = generator.axes_settled(now)
+            self._kept_axes = _Kept(generator, revision, axes) if settled else None
+        return poses, axes
+
+    def _pose_values(self, parts: list[tuple[FloatArray, FloatArray]]) -> tuple[float, ...]:
+        """``poses_to_port`` of the poses given as (rotation, position) pairs, in floats: each
+        value its SI value times the port's scale, as on the arrays."""
+        scale = self._pose_scale
+        values = [0.0 * s for s in scale]
+        for (rotation, position), (rotation_slots, position_slots) in zip(
+            parts, self._pose_slots, strict=True
+        ):
+            for j, v in zip(rotation_slots, rotation.reshape(9).tolist(), strict=True):
+                values[j] = v * scale[j]
+            for j, v in zip(position_slots, position.tolist(), strict=True):
+                values[j] = v * scale[j]
+        return tuple(values)
+
+    @property
+    def _current_poses(self) -> FloatArray | None:
+        """The newest valid current poses (SI, ``(k, 4, 4)``), ``None`` before any."""
+        value = self._current_poses_value
+        return None if value is None else poses_from_port(self._layout_poses_cur, value)
+
+    @property
+    def _current_axes(self) -> FloatArray | None:
+        """The newest valid current redundant axes (SI), ``None`` before any."""
+        value = self._current_axes_value
+        return None if value is None else to_si(self._layout_axes_cur, value)
 
     def _capture(self) -> None:
         """Keep the newest valid current values; when both have arrived once, they become the
@@ -205,18 +277,14 @@ class TrajectoryCalculation(Component):
         gets a new target."""
         poses = self._valid(self.xyzR_cur_in, self._layout_poses_cur, "current value")
         if poses is not None:
-            self._current_poses = poses_from_port(self._layout_poses_cur, poses)
+            self._current_poses_value = poses
         axes = self._valid(self.redun_cur_in, self._layout_axes_cur, "current value")
         if axes is not None:
-            self._current_axes = to_si(self._layout_axes_cur, axes)
-        if (
-            self.generator is None
-            and self._current_poses is not None
-            and (self._current_axes is not None)
-        ):
-            self.generator = TrajectoryGenerator(
-                self._current_poses, self._current_axes, self._groups
-            )
+            self._current_axes_value = axes
+        if self.generator is None:
+            current_poses, current_axes = self._current_poses, self._current_axes
+            if current_poses is not None and current_axes is not None:
+                self.generator = TrajectoryGenerator(current_poses, current_axes, self._groups)
 
     def _valid(
         self, port: InPort[TimedDoubleSeq], layout: PortLayout, what: str
@@ -262,8 +330,9 @@ class TrajectoryCalculation(Component):
         transform, time = final_target_to_pose(hand.layout, value)
         duration = self._duration(hand.port.name, time)
         if duration is not None:
-            if self._current_poses is not None:
-                generator.rebase_pose(now, hand.pose, self._current_poses[hand.pose])
+            current = self._current_poses
+            if current is not None:
+                generator.rebase_pose(now, hand.pose, current[hand.pose])
             generator.retarget_pose(now, hand.pose, transform, duration)
 
     def _axis_target(self, generator: TrajectoryGenerator, axes: _AxisTarget, now: float) -> None:
@@ -273,8 +342,9 @@ class TrajectoryCalculation(Component):
         si = to_si(axes.layout, value)
         duration = self._duration(axes.port.name, float(si[axes.layout.index("time")]))
         if duration is not None:
-            if self._current_axes is not None:
-                generator.rebase_axes(now, axes.group, self._current_axes)
+            current = self._current_axes
+            if current is not None:
+                generator.rebase_axes(now, axes.group, current)
             generator.retarget_axes(now, axes.group, si[axes.values], duration)
 
 
