@@ -1,9 +1,13 @@
 """The solver step of :mod:`.step`, compiled with numba (the fast path of the control cycle).
 
-Same algorithm, same order of operations; :mod:`.step` is the readable reference and the tests
-compare the two. Inputs are preallocated arrays: the strict rows are the first ``m1`` rows of
-``sJ``/``se``, the level-2 rows the first ``m2`` of ``tJ``/``te``; swivel limits come as arrays
-over the arms with a flag ``sw_on``.
+Same algorithm, the same active sets and levels in the same order; :mod:`.step` is the readable
+reference and the tests compare the two. The arithmetic of level 0 is arranged for its size
+(damped inverses through their Cholesky factors, null spaces by the rank-m formula
+N = I − KᵀK, products in loops: docs/algorithms.md §14), equal to rounding.
+
+Inputs are preallocated arrays: the strict rows are the first ``m1`` rows of ``sJ``/``se``,
+the level-2 rows the first ``m2`` of ``tJ``/``te``; swivel limits come as arrays over the arms
+with a flag ``sw_on``.
 """
 
 from __future__ import annotations
@@ -14,7 +18,19 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
-from .eigen import extreme_eigenvalues
+from .dense import (
+    cholesky,
+    cholesky_solve,
+    gram,
+    matmul,
+    matvec,
+    nonzero_columns,
+    solve_lower,
+    solve_spd,
+)
+from .eigen import extreme_eigenvalues, largest_eigenvalue
+
+_cholesky_solve = cholesky_solve  # the name the IK kernel imports
 
 __all__ = ["damped_pinv", "solve_step_compiled"]
 
@@ -26,56 +42,35 @@ REPAIR_REG = 1e-9  # as in .step
 
 
 @njit(cache=True)
-def _cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """X with A X = B for a symmetric positive-definite A (m × m; B m × r), by Cholesky."""
-    m = A.shape[0]
-    L = np.zeros((m, m))
-    for j in range(m):
-        d = A[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        d = math.sqrt(max(d, 1e-300))
-        L[j, j] = d
-        for i in range(j + 1, m):
-            v = A[i, j]
-            for k in range(j):
-                v -= L[i, k] * L[j, k]
-            L[i, j] = v / d
-    X = B.copy()
-    r = B.shape[1]
-    for c in range(r):
-        for i in range(m):  # L y = b
-            v = X[i, c]
-            for k in range(i):
-                v -= L[i, k] * X[k, c]
-            X[i, c] = v / L[i, i]
-        for i in range(m - 1, -1, -1):  # Lᵀ x = y
-            v = X[i, c]
-            for k in range(i + 1, m):
-                v -= L[k, i] * X[k, c]
-            X[i, c] = v / L[i, i]
-    return X
-
-
-@njit(cache=True)
 def _damped_gram(
-    J: np.ndarray, threshold: float, max_damping: float
+    J: np.ndarray, threshold: float, max_damping: float, need_max: bool = True
 ) -> tuple[np.ndarray, float, float, bool]:
     """J Jᵀ + λ² I (λ² from σ_min as in :mod:`.damping`), σ_min/σ_max, σ_max, and whether J is
     zero; σᵢ² are the eigenvalues of J Jᵀ (:mod:`.eigen`: ``np.linalg.eigvalsh``'s values
-    at a fraction of its cost)."""
-    m, k = J.shape
-    A = np.empty((m, m))
-    for i in range(m):  # J Jᵀ in loops: a BLAS call costs more at these sizes
-        for j in range(i + 1):
-            v = 0.0
-            for c in range(k):
-                v += J[i, c] * J[j, c]
-            A[i, j] = v
-            A[j, i] = v
-    w_min, w_max = extreme_eigenvalues(A)
+    at a fraction of its cost). With fewer nonzero columns than rows σ_min = 0 exactly, so
+    λ² = λ_max² and σ_min/σ_max = 0 whatever σ_max is: without ``need_max`` no eigenvalue is
+    computed then (the σ_max returned is 0; "zero" is then: no nonzero entry)."""
+    return _damped(gram(J), J, threshold, max_damping, need_max)
+
+
+@njit(cache=True)
+def _damped(
+    A: np.ndarray, J: np.ndarray, threshold: float, max_damping: float, need_max: bool
+) -> tuple[np.ndarray, float, float, bool]:
+    """:func:`_damped_gram` from the Gram matrix ``A`` = J Jᵀ, damped in place."""
+    m = A.shape[0]
+    columns = nonzero_columns(J)
+    if columns >= m:
+        w_min, w_max = extreme_eigenvalues(A, True)  # J Jᵀ: semidefinite
+        sigma_min = math.sqrt(max(w_min, 0.0))
+    else:  # rank < m: σ_min = 0 exactly, only σ_max to compute (see .damping)
+        if not need_max:
+            for i in range(m):
+                A[i, i] += max_damping * max_damping
+            return A, 0.0, 0.0, columns == 0
+        w_max = largest_eigenvalue(A)
+        sigma_min = 0.0
     sigma_max = math.sqrt(max(w_max, 0.0))
-    sigma_min = math.sqrt(max(w_min, 0.0)) if k >= m else 0.0
     lam = 0.0
     if sigma_min < threshold:
         ratio = sigma_min / threshold
@@ -99,7 +94,7 @@ def damped_pinv(
     A, condition, sigma_max, zero = _damped_gram(J, threshold, max_damping)
     if zero:
         return np.zeros((J.shape[1], J.shape[0])), 0.0, 0.0
-    return _cholesky_solve(A, J).T.copy(), condition, sigma_max
+    return cholesky_solve(A, J).T.copy(), condition, sigma_max
 
 
 @njit(cache=True)
@@ -110,8 +105,15 @@ def damped_solve(
     A, condition, sigma_max, zero = _damped_gram(J, threshold, max_damping)
     if zero:
         return np.zeros(J.shape[1]), 0.0, 0.0
-    z = _cholesky_solve(A, e.reshape((e.shape[0], 1)))
-    return z.reshape(z.shape[0]) @ J, condition, sigma_max  # Jᵀ z, on contiguous arrays
+    m, k = J.shape
+    z = np.empty(m)
+    solve_spd(A, e, m, np.empty((m, m)), z)
+    y = np.zeros(k)  # Jᵀ z, by rows of J
+    for i in range(m):
+        f = z[i]
+        for c in range(k):
+            y[c] += f * J[i, c]
+    return y, condition, sigma_max
 
 
 @njit(cache=True)
@@ -140,23 +142,34 @@ def _two_level(
 @njit(cache=True)
 def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
     """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (see :func:`.step.dual_multipliers`: the same exact
-    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI)."""
+    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI). Every work
+    array is allocated once, before the loops."""
     m = e0.shape[0]
-    lam = _cholesky_solve(H, e0.reshape((m, 1))).reshape(m)
+    lam = np.zeros(m)
+    if m == 0 or not np.max(e0) > DUAL_TOL:  # λ = 0 is optimal (the active set below: too)
+        return lam
+    L = np.empty((m, m))
+    x = np.empty(m)
+    solve_spd(H, e0, m, L, x)
     positive = True
     for i in range(m):
-        if not lam[i] > 0.0:
+        if not x[i] > 0.0:
             positive = False
     if positive:
-        return lam
-    lam = np.zeros(m)
+        return x
     free = np.zeros(m, dtype=np.bool_)
+    idx = np.empty(m, dtype=np.int64)
+    Hs = np.empty((m, m))
+    es = np.empty(m)
+    z = np.empty(m)
     for _ in range(3 * m + 1):
         best = -np.inf
         j = -1
         for i in range(m):
             if not free[i]:
-                w = e0[i] - np.dot(H[i], lam)
+                w = e0[i]
+                for c in range(m):
+                    w -= H[i, c] * lam[c]
                 if w > best:
                     best = w
                     j = i
@@ -164,23 +177,24 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
             break
         free[j] = True
         for _ in range(3 * m + 1):
-            idx = np.flatnonzero(free)
-            p = idx.shape[0]
-            Hs = np.empty((p, p))
-            es = np.empty((p, 1))
+            p = 0
+            for i in range(m):
+                if free[i]:
+                    idx[p] = i
+                    p += 1
             for r in range(p):
-                es[r, 0] = e0[idx[r]]
+                es[r] = e0[idx[r]]
                 for c in range(p):
                     Hs[r, c] = H[idx[r], idx[c]]
-            zs = _cholesky_solve(Hs, es)
-            z = np.zeros(m)
+            solve_spd(Hs, es, p, L, x)
+            z[:] = 0.0
             positive = True
             for r in range(p):
-                z[idx[r]] = zs[r, 0]
-                if not zs[r, 0] > 0.0:
+                z[idx[r]] = x[r]
+                if not x[r] > 0.0:
                     positive = False
             if positive:
-                lam = z
+                lam[:] = z
                 break
             alpha = 1.0
             block = -1
@@ -191,7 +205,8 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
                     if ratio < alpha or block < 0:
                         alpha = ratio
                         block = i
-            lam = lam + alpha * (z - lam)
+            for i in range(m):
+                lam[i] = lam[i] + alpha * (z[i] - lam[i])
             for r in range(p):
                 i = idx[r]
                 if i == block or lam[i] <= DUAL_TOL:
@@ -204,35 +219,88 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
 def repaired(
     y: np.ndarray,
     J0: np.ndarray,
+    G0: np.ndarray,
     reached: np.ndarray,
     J1: np.ndarray,
     thr: float,
     lmax: float,
 ) -> np.ndarray:
     """y with J₀ y ≥ ``reached``: the smallest correction kept out of level 1 where a way
-    exists (see :func:`.step.repaired`)."""
-    m0 = J0.shape[0]
-    g = reached - J0 @ y
+    exists (see :func:`.step.repaired`); ``G0`` = J₀J₀ᵀ. With P = I − K₁ᵀK₁ (K₁ = L⁻¹J₁,
+    L Lᵀ = J₁J₁ᵀ + ρI) and M = K₁J₀ᵀ: H = J₀PJ₀ᵀ = G₀ − MᵀM and δ = PJ₀ᵀν = J₀ᵀν − K₁ᵀMν,
+    products of rank m₁ instead of k × k ones."""
+    m0, k = J0.shape
+    g = reached - matvec(J0, y)
     worst = -np.inf
     for i in range(m0):
         worst = max(worst, g[i])
     if not worst > LIMIT_TOL:
         return y
-    D = J0.T.copy()
+    H = G0.copy()
     m1 = J1.shape[0]
+    K1 = np.zeros((m1, k))
+    M = np.zeros((m1, m0))
     if m1 > 0:
         G, _, _, _ = _damped_gram(J1, thr, lmax)  # J₁J₁ᵀ + λ²I
         for i in range(m1):
             G[i, i] += REPAIR_RHO
-        D = D - J1.T @ _cholesky_solve(G, J1 @ D)
-    H = J0 @ D
+        L = cholesky(G)
+        K1[:] = J1
+        solve_lower(L, K1)
+        for r in range(m1):
+            for i in range(m0):
+                v = 0.0
+                for c in range(k):
+                    v += K1[r, c] * J0[i, c]
+                M[r, i] = v
+        for i in range(m0):
+            for j in range(i + 1):
+                v = 0.0
+                for r in range(m1):
+                    v += M[r, i] * M[r, j]
+                H[i, j] -= v
+                if j < i:
+                    H[j, i] -= v
     top = 1e-300
     for i in range(m0):
         top = max(top, H[i, i])
     for i in range(m0):
         H[i, i] += REPAIR_REG * top
-    out: np.ndarray = y + D @ dual_multipliers(H, g)
+    nu = dual_multipliers(H, g)
+    out = y.copy()
+    for i in range(m0):
+        if nu[i] != 0.0:
+            for c in range(k):
+                out[c] += J0[i, c] * nu[i]
+    if m1 > 0:
+        w = matvec(M, nu)
+        for r in range(m1):
+            for c in range(k):
+                out[c] -= K1[r, c] * w[r]
     return out
+
+
+@njit(cache=True)
+def _gram_null_space(G: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """N = I − Jᵀ G⁻¹ J (k × k; J m × k, G = J Jᵀ + λ²I = L Lᵀ its damped Gram matrix) by the
+    rank-m formula N = I − KᵀK with K = L⁻¹J (one triangular solve, half the product by
+    symmetry), without forming the pseudo-inverse Jᵀ G⁻¹ (k × m) nor a k × k × m product
+    with it. Returns N, K and L."""
+    m, k = J.shape
+    L = cholesky(G)
+    K = J.copy()
+    solve_lower(L, K)
+    N = np.zeros((k, k))
+    for r in range(m):  # −Σᵣ KᵣᵢKᵣⱼ, the innermost loop over independent entries
+        for i in range(k):
+            f = K[r, i]
+            for j in range(i + 1):
+                N[i, j] -= f * K[r, j]
+    for i in range(k):
+        for j in range(i):
+            N[j, i] = N[i, j]
+        N[i, i] += 1.0
+    return N, K, L
 
 
 @njit(cache=True)
@@ -246,16 +314,21 @@ def _three_level(
     e2: np.ndarray,
     thr: float,
     lmax: float,
-) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, float, np.ndarray]:
     """Level 0 (the collision rows of the set, non-empty: the ones that bind at level 0 alone,
     then the ``pinned`` others in their null space) above levels 1 and 2 (see
-    :func:`.step._solve_three`). Returns y, the condition, level 0's null space and the rows
-    held as equalities."""
+    :func:`.step._solve_three`). Returns y, the condition and the rows held as equalities.
+
+    The same formulation as the reference, computed for a small level 0: every null space of a
+    damped Gram matrix G = J Jᵀ + λ²I by the rank-m formula of :func:`_gram_null_space`, and
+    when no row binds at level 0 alone (λ = 0: y₀ = 0) and every row is pinned, level 0b's
+    step y = Jᵀ G⁻¹ (e − J y₀) from the same factor (G = level 0's H)."""
     m0, k = J0.shape
-    H, full_condition, _, _ = _damped_gram(J0, thr, lmax)
+    G0 = gram(J0)
+    H, full_condition, _, _ = _damped(G0.copy(), J0, thr, lmax, False)  # no σ_max needed
     lam = dual_multipliers(H, e0)
-    y = lam @ J0
-    alone = np.minimum(e0, J0 @ y)  # what level 0 alone reached (see .step)
+    y = matvec(J0.T.copy(), lam)
+    alone = np.minimum(e0, matvec(J0, y))  # what level 0 alone reached (see .step)
     binding = np.zeros(m0, dtype=np.bool_)
     second = np.zeros(m0, dtype=np.bool_)
     for i in range(m0):
@@ -274,8 +347,7 @@ def _three_level(
     N = np.eye(k)
     condition = 1.0
     if n_bind == m0:
-        P0 = _cholesky_solve(H, J0).T.copy()
-        N = N - P0 @ J0
+        N, _, _ = _gram_null_space(H, J0)
         condition = full_condition
     elif n_bind > 0:
         Ja = np.empty((n_bind, k))
@@ -284,49 +356,52 @@ def _three_level(
             if lam[i] > 0.0:
                 Ja[ra] = J0[i]
                 ra += 1
-        Pa, condition, _ = damped_pinv(Ja, thr, lmax)
-        N = N - Pa @ Ja
+        Ga, condition, _, zero = _damped_gram(Ja, thr, lmax)
+        if not zero:
+            N, _, _ = _gram_null_space(Ga, Ja)
     if n_second > 0:
-        Jb = np.empty((n_second, k))
-        eb = np.empty(n_second)
-        rb = 0
-        for i in range(m0):
-            if second[i]:
-                Jb[rb] = J0[i]
-                eb[rb] = e0[i]
-                rb += 1
-        if n_bind == 0:  # N = I: no products with it
-            if n_second == m0:  # Jb = J0: its damped Gram matrix is H
-                Pb = _cholesky_solve(H, J0).T.copy()
-            else:
-                Pb, _, _ = damped_pinv(Jb, thr, lmax)
-            y = y + Pb @ (eb - Jb @ y)
-            N = N - Pb @ Jb
+        if n_bind == 0 and n_second == m0:  # Jb = J0: its damped Gram matrix is H
+            N, K, L = _gram_null_space(H, J0)
+            u = (e0 - matvec(J0, y)).reshape((m0, 1))
+            solve_lower(L, u)
+            y = y + matvec(K.T.copy(), u.reshape(m0))
         else:
-            A = Jb @ N
-            Pb, _, _ = damped_pinv(A, thr, lmax)
-            y = y + N @ (Pb @ (eb - Jb @ y))
-            N = N @ (np.eye(k) - Pb @ A)
-    N0 = N.copy()
-    reached = np.minimum(e0, J0 @ y)  # level 0b's compromise, inside the margin at least alone
+            Jb = np.empty((n_second, k))
+            eb = np.empty(n_second)
+            rb = 0
+            for i in range(m0):
+                if second[i]:
+                    Jb[rb] = J0[i]
+                    eb[rb] = e0[i]
+                    rb += 1
+            if n_bind == 0:  # N = I: no products with it
+                Pb, _, _ = damped_pinv(Jb, thr, lmax)
+                y = y + matvec(Pb, eb - matvec(Jb, y))
+                N = N - matmul(Pb, Jb)
+            else:
+                A = matmul(Jb, N)
+                Pb, _, _ = damped_pinv(A, thr, lmax)
+                y = y + matvec(N, matvec(Pb, eb - matvec(Jb, y)))
+                N = matmul(N, np.eye(k) - matmul(Pb, A))
+    reached = np.minimum(e0, matvec(J0, y))  # level 0b's compromise, at least alone inside
     for i in range(m0):
         if e0[i] > 0.0:
             reached[i] = max(reached[i], alone[i])
     if J1.shape[0] > 0:
-        A = J1 @ N
+        A = matmul(J1, N)
         P1, c1, _ = damped_pinv(A, thr, lmax)
-        y = y + N @ (P1 @ (e1 - J1 @ y))
-        N = N @ (np.eye(k) - P1 @ A)
+        y = y + matvec(N, matvec(P1, e1 - matvec(J1, y)))
+        N = matmul(N, np.eye(k) - matmul(P1, A))
         condition = min(condition, c1)
     if J2.shape[0] > 0:
-        A = J2 @ N
-        z, c2, projected = damped_solve(A, e2 - J2 @ y, thr, lmax)
-        y = y + N @ z
+        A = matmul(J2, N)
+        z, c2, projected = damped_solve(A, e2 - matvec(J2, y), thr, lmax)
+        y = y + matvec(N, z)
         if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
             c2 = 0.0
         condition = min(condition, c2)
-    y = repaired(y, J0, reached, J1, thr, lmax)
-    return y, condition, N0, held
+    y = repaired(y, J0, G0, reached, J1, thr, lmax)
+    return y, condition, held
 
 
 @njit(cache=True)
@@ -428,9 +503,7 @@ def solve_step_compiled(
                 pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition, _, held = _three_level(
-                J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping
-            )
+            y, condition, held = _three_level(J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping)
             for r in range(m0):
                 bound[order0[r]] = held[r]
         elif k > 0:
