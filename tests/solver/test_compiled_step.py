@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from redundancy.solver import Damping, StepProblem, StepResult, solve_step
-from redundancy.solver.compiled import _damped_gram, solve_step_compiled
+from redundancy.solver.compiled import _damped_gram, solve_step_compiled, solver_scratch_size
 from redundancy.solver.damping import damped_inverse
 
 from .test_step import DAMPING, N, problem
@@ -21,13 +21,15 @@ def compiled(p: StepProblem, damping: Damping, max_iterations: int = 8) -> StepR
     cb = p.collision_b if p.collision_b is not None else np.zeros(0)
     ix, iy, planar = p.planar if p.planar is not None else (-1, -1, 0.0)
     preferred = p.preferred if p.preferred is not None else np.zeros(n)
+    m1, m2 = p.strict_J.shape[0], p.task_J.shape[0]
+    scratch = np.full(solver_scratch_size(n, m1, m2, cJ.shape[0], 0), np.nan)
     condition, iterations, scale, active = solve_step_compiled(
         p.x, p.free, p.lower, p.upper, p.max_step,
         p.strict_J, p.strict_e, p.strict_J.shape[0], p.task_J, p.task_e, p.task_J.shape[0],
         p.weights, ix, iy, planar,
         np.zeros((0, n)), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0, dtype=bool),
         damping.threshold, damping.max_damping, max_iterations, dx, preferred,
-        np.ascontiguousarray(cJ), cb, cJ.shape[0],
+        np.ascontiguousarray(cJ), cb, cJ.shape[0], scratch,
     )  # fmt: skip
     return StepResult(dx, condition, iterations, np.zeros(n, dtype=bool), scale, active)
 

@@ -167,6 +167,8 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
     c0, s0 = math.cos(frame[2]), math.sin(frame[2])
     update_kinematics(x_virtual, K, B)
     cJ, cb, mc = collision_constraints(K, B, Col, dt, Z, o)
+    o += Col[12].shape[0] * (n + 1)
+    solver_scratch = borrowed(Z, o, (Z.shape[0] - o,))  # the rest (solver_scratch_size)
     for i in range(n):
         x[i] = x_virtual[active[i]]
     if latch[0]:
@@ -323,6 +325,7 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         cJ,
         cb,
         mc,
+        solver_scratch,
     )
     Col[14][3] = m0
     if differential:

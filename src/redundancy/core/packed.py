@@ -14,6 +14,7 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 from .._views import borrowed, unowned
+from ..solver.compiled import solver_scratch_size
 from .compiled import compiled_cycle, inputs_look_valid, values_at
 from .escape import track
 from .lead import FOLLOWING, follow_base, remember
@@ -46,11 +47,12 @@ _Z0 = _E0 + len(ESCAPE)
 def scratch_size(n_slots: int, n: int, n_arms: int, n_coord: int, n_rows: int) -> int:
     """Floats of the scratch of :func:`compiled_cycle` (field ``cycle_scratch``) for ``n_slots``
     slots, ``n`` active coordinates, ``n_arms`` arms, ``n_coord`` coordinate tasks of the plan
-    and ``n_rows`` rows of the collision row buffer (one per pair)."""
+    and ``n_rows`` rows of the collision row buffer (one per pair); the solver's scratch
+    (:func:`~redundancy.solver.compiled.solver_scratch_size`) last."""
     n_task = 7 * n_arms + n_coord
     return (
         3 * n_slots + 3 * n + 6 * n_arms * (n + 1) + n_task * (n + 1) + n_arms * (n + 3) + 34
-        + n_rows * (n + 1)
+        + n_rows * (n + 1) + solver_scratch_size(n, 6 * n_arms, n_task, n_rows, n_arms)
     )  # fmt: skip
 
 

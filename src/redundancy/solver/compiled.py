@@ -19,26 +19,37 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 from .dense import (
-    cholesky,
+    block,
+    cholesky_into,
     cholesky_solve,
-    gram,
-    matmul,
-    matvec,
+    cholesky_solve_into,
+    flags,
+    gram_into,
+    matmul_into,
+    matvec_into,
     nonzero_columns,
     solve_lower,
     solve_spd,
+    tail,
+    vector,
 )
-from .eigen import extreme_eigenvalues, largest_eigenvalue
+from .eigen import extreme_eigenvalues_in, largest_eigenvalue_in
 
 _cholesky_solve = cholesky_solve  # the name the IK kernel imports
 
-__all__ = ["damped_pinv", "solve_step_compiled"]
+__all__ = ["damped_pinv", "solve_step_compiled", "solver_scratch_size"]
 
 LIMIT_TOL = 1e-12
 NULL_SPACE_EPS = 1e-9  # as in .step
 DUAL_TOL = 1e-15  # as in .step
 REPAIR_RHO = 1e-8  # as in .step
 REPAIR_REG = 1e-9  # as in .step
+
+
+@njit(cache=True)
+def damped_scratch_size(m: int, k: int) -> int:
+    """Floats of the scratch of the damped kernels (``*_in``) for J m × k."""
+    return 3 * m * m + 2 * m * k + 5 * m
 
 
 @njit(cache=True)
@@ -50,25 +61,48 @@ def _damped_gram(
     at a fraction of its cost). With fewer nonzero columns than rows σ_min = 0 exactly, so
     λ² = λ_max² and σ_min/σ_max = 0 whatever σ_max is: without ``need_max`` no eigenvalue is
     computed then (the σ_max returned is 0; "zero" is then: no nonzero entry)."""
-    return _damped(gram(J), J, threshold, max_damping, need_max)
+    m, k = J.shape
+    work = np.empty(damped_scratch_size(m, k))
+    A, condition, sigma_max, zero = _damped_gram_in(J, threshold, max_damping, need_max, work)
+    return A.copy(), condition, sigma_max, zero
 
 
 @njit(cache=True)
-def _damped(
-    A: np.ndarray, J: np.ndarray, threshold: float, max_damping: float, need_max: bool
+def _damped_gram_in(
+    J: np.ndarray, threshold: float, max_damping: float, need_max: bool, work: np.ndarray
 ) -> tuple[np.ndarray, float, float, bool]:
-    """:func:`_damped_gram` from the Gram matrix ``A`` = J Jᵀ, damped in place."""
+    """:func:`_damped_gram` in the scratch ``work`` (:func:`damped_scratch_size`; the matrix
+    returned is its first m × m floats)."""
+    m, k = J.shape
+    A = gram_into(J, block(work, 0, m, m), block(work, m * m, k, m))
+    condition, sigma_max, zero = _damped_in(
+        A, J, threshold, max_damping, need_max, tail(work, m * m)
+    )
+    return A, condition, sigma_max, zero
+
+
+@njit(cache=True)
+def _damped_in(
+    A: np.ndarray,
+    J: np.ndarray,
+    threshold: float,
+    max_damping: float,
+    need_max: bool,
+    work: np.ndarray,
+) -> tuple[float, float, bool]:
+    """:func:`_damped_gram` from the Gram matrix ``A`` = J Jᵀ, damped in place (``work``: the
+    eigenvalues' scratch, :func:`.eigen.eigen_scratch_size`)."""
     m = A.shape[0]
     columns = nonzero_columns(J)
     if columns >= m:
-        w_min, w_max = extreme_eigenvalues(A, True)  # J Jᵀ: semidefinite
+        w_min, w_max = extreme_eigenvalues_in(A, True, work)  # J Jᵀ: semidefinite
         sigma_min = math.sqrt(max(w_min, 0.0))
     else:  # rank < m: σ_min = 0 exactly, only σ_max to compute (see .damping)
         if not need_max:
             for i in range(m):
                 A[i, i] += max_damping * max_damping
-            return A, 0.0, 0.0, columns == 0
-        w_max = largest_eigenvalue(A)
+            return 0.0, 0.0, columns == 0
+        w_max = largest_eigenvalue_in(A, work)
         sigma_min = 0.0
     sigma_max = math.sqrt(max(w_max, 0.0))
     lam = 0.0
@@ -78,7 +112,7 @@ def _damped(
     for i in range(m):
         A[i, i] += lam
     condition = sigma_min / sigma_max if sigma_max > 0.0 else 0.0
-    return A, condition, sigma_max, sigma_max == 0.0
+    return condition, sigma_max, sigma_max == 0.0
 
 
 @njit(cache=True)
@@ -91,10 +125,31 @@ def damped_pinv(
     J^# = Jᵀ (J Jᵀ + λ² I)⁻¹ with σᵢ² the eigenvalues of J Jᵀ: the same matrix as
     V diag(σ/(σ² + λ²)) Uᵀ from an SVD (λ² = 0 only when σ_min ≥ ε > 0, i.e. J has full row
     rank, so the Gram matrix is positive definite), at a fraction of an SVD's cost."""
-    A, condition, sigma_max, zero = _damped_gram(J, threshold, max_damping)
+    m, k = J.shape
+    P = np.empty((k, m))
+    work = np.empty(damped_scratch_size(m, k))
+    condition, sigma_max = damped_pinv_in(J, threshold, max_damping, P, work)
+    return P, condition, sigma_max
+
+
+@njit(cache=True)
+def damped_pinv_in(
+    J: np.ndarray, threshold: float, max_damping: float, P: np.ndarray, work: np.ndarray
+) -> tuple[float, float]:
+    """:func:`damped_pinv` into ``P`` (k × m), in the scratch ``work``
+    (:func:`damped_scratch_size`). Returns σ_min/σ_max and σ_max."""
+    m, k = J.shape
+    A, condition, sigma_max, zero = _damped_gram_in(J, threshold, max_damping, True, work)
     if zero:
-        return np.zeros((J.shape[1], J.shape[0])), 0.0, 0.0
-    return cholesky_solve(A, J).T.copy(), condition, sigma_max
+        P[:, :] = 0.0
+        return 0.0, 0.0
+    X = block(work, m * m, m, k)
+    X[:, :] = J
+    cholesky_solve_into(A, X, block(work, m * m + m * k, m, m))
+    for c in range(k):
+        for i in range(m):
+            P[c, i] = X[i, c]
+    return condition, sigma_max
 
 
 @njit(cache=True)
@@ -102,18 +157,36 @@ def damped_solve(
     J: np.ndarray, e: np.ndarray, threshold: float, max_damping: float
 ) -> tuple[np.ndarray, float, float]:
     """J^# e without forming J^# (see :func:`damped_pinv`)."""
-    A, condition, sigma_max, zero = _damped_gram(J, threshold, max_damping)
-    if zero:
-        return np.zeros(J.shape[1]), 0.0, 0.0
     m, k = J.shape
-    z = np.empty(m)
-    solve_spd(A, e, m, np.empty((m, m)), z)
-    y = np.zeros(k)  # Jᵀ z, by rows of J
-    for i in range(m):
+    y = np.empty(k)
+    work = np.empty(damped_scratch_size(m, k))
+    condition, sigma_max = damped_solve_in(J, e, threshold, max_damping, y, work)
+    return y, condition, sigma_max
+
+
+@njit(cache=True)
+def damped_solve_in(
+    J: np.ndarray,
+    e: np.ndarray,
+    threshold: float,
+    max_damping: float,
+    y: np.ndarray,
+    work: np.ndarray,
+) -> tuple[float, float]:
+    """:func:`damped_solve` into ``y`` (k), in the scratch ``work``
+    (:func:`damped_scratch_size`). Returns σ_min/σ_max and σ_max."""
+    A, condition, sigma_max, zero = _damped_gram_in(J, threshold, max_damping, True, work)
+    y[:] = 0.0
+    if zero:
+        return 0.0, 0.0
+    m, k = J.shape
+    z = vector(work, m * m, m)
+    solve_spd(A, e, m, block(work, m * m + m, m, m), z)
+    for i in range(m):  # Jᵀ z, by rows of J
         f = z[i]
         for c in range(k):
             y[c] += f * J[i, c]
-    return y, condition, sigma_max
+    return condition, sigma_max
 
 
 @njit(cache=True)
@@ -142,26 +215,37 @@ def _two_level(
 @njit(cache=True)
 def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
     """λ ≥ 0 minimising ½λᵀHλ − e₀ᵀλ (see :func:`.step.dual_multipliers`: the same exact
-    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI). Every work
-    array is allocated once, before the loops."""
+    active set, in the same order; level 0's multipliers with H = J₀J₀ᵀ + μI)."""
     m = e0.shape[0]
-    lam = np.zeros(m)
+    lam = np.empty(m)
+    dual_multipliers_in(H, e0, lam, np.empty(2 * m * m + 5 * m))
+    return lam
+
+
+@njit(cache=True)
+def dual_multipliers_in(H: np.ndarray, e0: np.ndarray, lam: np.ndarray, work: np.ndarray) -> None:
+    """:func:`dual_multipliers` into ``lam`` (m), in the scratch ``work`` (2m² + 5m floats)."""
+    m = e0.shape[0]
+    lam[:] = 0.0
     if m == 0 or not np.max(e0) > DUAL_TOL:  # λ = 0 is optimal (the active set below: too)
-        return lam
-    L = np.empty((m, m))
-    x = np.empty(m)
+        return
+    L = block(work, 0, m, m)
+    x = vector(work, m * m, m)
     solve_spd(H, e0, m, L, x)
     positive = True
     for i in range(m):
         if not x[i] > 0.0:
             positive = False
     if positive:
-        return x
-    free = np.zeros(m, dtype=np.bool_)
-    idx = np.empty(m, dtype=np.int64)
-    Hs = np.empty((m, m))
-    es = np.empty(m)
-    z = np.empty(m)
+        lam[:] = x
+        return
+    o = m * m + m
+    free = flags(work, o, m)
+    free[:] = 0
+    idx = flags(work, o + m, m)
+    es = vector(work, o + 2 * m, m)
+    z = vector(work, o + 3 * m, m)
+    Hs = block(work, o + 4 * m, m, m)
     for _ in range(3 * m + 1):
         best = -np.inf
         j = -1
@@ -175,7 +259,7 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
                     j = i
         if j < 0 or best <= DUAL_TOL:
             break
-        free[j] = True
+        free[j] = 1
         for _ in range(3 * m + 1):
             p = 0
             for i in range(m):
@@ -197,26 +281,25 @@ def dual_multipliers(H: np.ndarray, e0: np.ndarray) -> np.ndarray:
                 lam[:] = z
                 break
             alpha = 1.0
-            block = -1
+            block_row = -1
             for r in range(p):
                 i = idx[r]
                 if z[i] <= 0.0:
                     ratio = lam[i] / (lam[i] - z[i]) if lam[i] > z[i] else 0.0
-                    if ratio < alpha or block < 0:
+                    if ratio < alpha or block_row < 0:
                         alpha = ratio
-                        block = i
+                        block_row = i
             for i in range(m):
                 lam[i] = lam[i] + alpha * (z[i] - lam[i])
             for r in range(p):
                 i = idx[r]
-                if i == block or lam[i] <= DUAL_TOL:
-                    free[i] = False
+                if i == block_row or lam[i] <= DUAL_TOL:
+                    free[i] = 0
                     lam[i] = 0.0
-    return lam
 
 
 @njit(cache=True)
-def repaired(
+def repaired_in(
     y: np.ndarray,
     J0: np.ndarray,
     G0: np.ndarray,
@@ -224,28 +307,43 @@ def repaired(
     J1: np.ndarray,
     thr: float,
     lmax: float,
-) -> np.ndarray:
-    """y with J₀ y ≥ ``reached``: the smallest correction kept out of level 1 where a way
-    exists (see :func:`.step.repaired`); ``G0`` = J₀J₀ᵀ. With P = I − K₁ᵀK₁ (K₁ = L⁻¹J₁,
-    L Lᵀ = J₁J₁ᵀ + ρI) and M = K₁J₀ᵀ: H = J₀PJ₀ᵀ = G₀ − MᵀM and δ = PJ₀ᵀν = J₀ᵀν − K₁ᵀMν,
-    products of rank m₁ instead of k × k ones."""
+    out: np.ndarray,
+    work: np.ndarray,
+) -> None:
+    """``out`` ← y with J₀ y ≥ ``reached``: the smallest correction kept out of level 1 where
+    a way exists (see :func:`.step.repaired`); ``G0`` = J₀J₀ᵀ. With P = I − K₁ᵀK₁
+    (K₁ = L⁻¹J₁, L Lᵀ = J₁J₁ᵀ + ρI) and M = K₁J₀ᵀ: H = J₀PJ₀ᵀ = G₀ − MᵀM and
+    δ = PJ₀ᵀν = J₀ᵀν − K₁ᵀMν, products of rank m₁ instead of k × k ones. In the scratch
+    ``work``."""
     m0, k = J0.shape
-    g = reached - matvec(J0, y)
+    m1 = J1.shape[0]
+    g = matvec_into(J0, y, vector(work, 0, m0))
     worst = -np.inf
     for i in range(m0):
+        g[i] = reached[i] - g[i]
         worst = max(worst, g[i])
+    out[:] = y
     if not worst > LIMIT_TOL:
-        return y
-    H = G0.copy()
-    m1 = J1.shape[0]
-    K1 = np.zeros((m1, k))
-    M = np.zeros((m1, m0))
+        return
+    o = m0
+    H = block(work, o, m0, m0)
+    H[:, :] = G0
+    o += m0 * m0
+    K1 = block(work, o, m1, k)
+    o += m1 * k
+    M = block(work, o, m1, m0)
+    o += m1 * m0
+    L = block(work, o, m1, m1)
+    o += m1 * m1
+    nu = vector(work, o, m0)
+    w = vector(work, o + m0, m1)
+    rest = tail(work, o + m0 + m1)
     if m1 > 0:
-        G, _, _, _ = _damped_gram(J1, thr, lmax)  # J₁J₁ᵀ + λ²I
+        G, _, _, _ = _damped_gram_in(J1, thr, lmax, True, rest)  # J₁J₁ᵀ + λ²I
         for i in range(m1):
             G[i, i] += REPAIR_RHO
-        L = cholesky(G)
-        K1[:] = J1
+        cholesky_into(G, L)
+        K1[:, :] = J1
         solve_lower(L, K1)
         for r in range(m1):
             for i in range(m0):
@@ -266,31 +364,32 @@ def repaired(
         top = max(top, H[i, i])
     for i in range(m0):
         H[i, i] += REPAIR_REG * top
-    nu = dual_multipliers(H, g)
-    out = y.copy()
+    dual_multipliers_in(H, g, nu, rest)
     for i in range(m0):
         if nu[i] != 0.0:
             for c in range(k):
                 out[c] += J0[i, c] * nu[i]
     if m1 > 0:
-        w = matvec(M, nu)
+        matvec_into(M, nu, w)
         for r in range(m1):
             for c in range(k):
                 out[c] -= K1[r, c] * w[r]
-    return out
 
 
 @njit(cache=True)
-def _gram_null_space(G: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """N = I − Jᵀ G⁻¹ J (k × k; J m × k, G = J Jᵀ + λ²I = L Lᵀ its damped Gram matrix) by the
+def _gram_null_space_in(
+    G: np.ndarray, J: np.ndarray, N: np.ndarray, work: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """N (k × k) ← I − Jᵀ G⁻¹ J (J m × k, G = J Jᵀ + λ²I = L Lᵀ its damped Gram matrix) by the
     rank-m formula N = I − KᵀK with K = L⁻¹J (one triangular solve, half the product by
     symmetry), without forming the pseudo-inverse Jᵀ G⁻¹ (k × m) nor a k × k × m product
-    with it. Returns N, K and L."""
+    with it. Returns K and L (in ``work``, m² + m k floats)."""
     m, k = J.shape
-    L = cholesky(G)
-    K = J.copy()
+    L = cholesky_into(G, block(work, 0, m, m))
+    K = block(work, m * m, m, k)
+    K[:, :] = J
     solve_lower(L, K)
-    N = np.zeros((k, k))
+    N[:, :] = 0.0
     for r in range(m):  # −Σᵣ KᵣᵢKᵣⱼ, the innermost loop over independent entries
         for i in range(k):
             f = K[r, i]
@@ -300,11 +399,85 @@ def _gram_null_space(G: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarr
         for j in range(i):
             N[j, i] = N[i, j]
         N[i, i] += 1.0
-    return N, K, L
+    return K, L
 
 
 @njit(cache=True)
-def _three_level(
+def _frobenius(A: np.ndarray) -> float:
+    s = 0.0
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            s += A[i, j] * A[i, j]
+    return math.sqrt(s)
+
+
+@njit(cache=True)
+def _add_product(y: np.ndarray, N: np.ndarray, z: np.ndarray, t: np.ndarray) -> None:
+    """y ← y + N z (``t`` k: N z, formed first as the reference does)."""
+    matvec_into(N, z, t)
+    for c in range(y.shape[0]):
+        y[c] = y[c] + t[c]
+
+
+@njit(cache=True)
+def _residual(e: np.ndarray, J: np.ndarray, y: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``out`` ← e − J y."""
+    matvec_into(J, y, out)
+    for i in range(e.shape[0]):
+        out[i] = e[i] - out[i]
+    return out
+
+
+@njit(cache=True)
+def _project_level(
+    Jl: np.ndarray,
+    el: np.ndarray,
+    y: np.ndarray,
+    N: np.ndarray,
+    thr: float,
+    lmax: float,
+    scratch: np.ndarray,
+) -> tuple[np.ndarray, float]:
+    """A level solved in the null space ``N`` of the ones above: y ← y + N (Jl N)^# (el − Jl y),
+    and the null space N (I − (Jl N)^# Jl N), returned (in ``scratch``, as every temporary;
+    ``N`` itself is not changed). Returns the new null space and the level's condition."""
+    m, k = Jl.shape
+    A = matmul_into(Jl, N, block(scratch, 0, m, k))
+    o = m * k
+    P = block(scratch, o, k, m)
+    o += k * m
+    T = block(scratch, o, k, k)
+    o += k * k
+    N_next = block(scratch, o, k, k)
+    o += k * k
+    u = vector(scratch, o, m)
+    v = vector(scratch, o + m, k)
+    t = vector(scratch, o + m + k, k)
+    rest = tail(scratch, o + m + 2 * k)
+    condition, _ = damped_pinv_in(A, thr, lmax, P, rest)
+    matvec_into(P, _residual(el, Jl, y, u), v)
+    _add_product(y, N, v, t)
+    matmul_into(P, A, T)
+    for i in range(k):
+        for j in range(k):
+            T[i, j] = (1.0 if i == j else 0.0) - T[i, j]
+    matmul_into(N, T, N_next)
+    return N_next, condition
+
+
+@njit(cache=True)
+def three_level_scratch_size(r: int, k: int) -> int:
+    """Floats of the scratch of :func:`_three_level_in` for up to ``r`` rows a level and
+    ``k`` columns (a bound: every nested temporary, the deepest chain of calls)."""
+    local = 2 * r * r + 6 * r + 2 * k * k + r * k + 3 * k
+    project = 2 * r * k + 2 * k * k + r + 2 * k
+    deepest = max(damped_scratch_size(r, k) + r * r + r * k, 2 * r * r + 5 * r)
+    repair = r + 3 * r * r + r * k + 2 * r
+    return local + project + repair + deepest + r * r
+
+
+@njit(cache=True)
+def _three_level_in(
     J0: np.ndarray,
     e0: np.ndarray,
     pinned: np.ndarray,
@@ -314,94 +487,140 @@ def _three_level(
     e2: np.ndarray,
     thr: float,
     lmax: float,
-) -> tuple[np.ndarray, float, np.ndarray]:
+    y_out: np.ndarray,
+    held: np.ndarray,
+    work: np.ndarray,
+) -> float:
     """Level 0 (the collision rows of the set, non-empty: the ones that bind at level 0 alone,
     then the ``pinned`` others in their null space) above levels 1 and 2 (see
-    :func:`.step._solve_three`). Returns y, the condition and the rows held as equalities.
+    :func:`.step._solve_three`). Writes y into ``y_out`` (k) and the rows held as equalities
+    into ``held`` (m0 flags); returns the condition. Every temporary in ``work``
+    (:func:`three_level_scratch_size`).
 
     The same formulation as the reference, computed for a small level 0: every null space of a
-    damped Gram matrix G = J Jᵀ + λ²I by the rank-m formula of :func:`_gram_null_space`, and
-    when no row binds at level 0 alone (λ = 0: y₀ = 0) and every row is pinned, level 0b's
+    damped Gram matrix G = J Jᵀ + λ²I by the rank-m formula of :func:`_gram_null_space_in`,
+    and when no row binds at level 0 alone (λ = 0: y₀ = 0) and every row is pinned, level 0b's
     step y = Jᵀ G⁻¹ (e − J y₀) from the same factor (G = level 0's H)."""
     m0, k = J0.shape
-    G0 = gram(J0)
-    H, full_condition, _, _ = _damped(G0.copy(), J0, thr, lmax, False)  # no σ_max needed
-    lam = dual_multipliers(H, e0)
-    y = matvec(J0.T.copy(), lam)
-    alone = np.minimum(e0, matvec(J0, y))  # what level 0 alone reached (see .step)
-    binding = np.zeros(m0, dtype=np.bool_)
-    second = np.zeros(m0, dtype=np.bool_)
+    o = 0
+    G0 = block(work, o, m0, m0)
+    o += m0 * m0
+    H = block(work, o, m0, m0)
+    o += m0 * m0
+    lam = vector(work, o, m0)
+    alone = vector(work, o + m0, m0)
+    reached = vector(work, o + 2 * m0, m0)
+    o_u = o + 3 * m0
+    u = vector(work, o_u, m0)
+    binding = flags(work, o + 4 * m0, m0)
+    second = flags(work, o + 5 * m0, m0)
+    o += 6 * m0
+    N = block(work, o, k, k)
+    o += k * k
+    T = block(work, o, k, k)
+    o += k * k
+    o_rows = o  # room for m0 rows of J0 (the binding or the pinned ones)
+    o += m0 * k
+    z = vector(work, o, k)
+    t = vector(work, o + k, k)
+    y = vector(work, o + 2 * k, k)
+    rest = tail(work, o + 3 * k)
+    gram_into(J0, G0, block(rest, 0, k, m0))
+    H[:, :] = G0
+    full_condition, _, _ = _damped_in(H, J0, thr, lmax, False, rest)  # no σ_max needed
+    dual_multipliers_in(H, e0, lam, rest)
+    y[:] = 0.0  # J₀ᵀ λ
     for i in range(m0):
-        binding[i] = lam[i] > 0.0
-        second[i] = pinned[i] and not binding[i]
-    held = np.zeros(m0, dtype=np.bool_)
+        f = lam[i]
+        for c in range(k):
+            y[c] += J0[i, c] * f
+    matvec_into(J0, y, alone)
+    for i in range(m0):
+        alone[i] = min(e0[i], alone[i])  # what level 0 alone reached (see .step)
+        binding[i] = 1 if lam[i] > 0.0 else 0
+        second[i] = 1 if pinned[i] != 0 and binding[i] == 0 else 0
     n_bind = 0
     n_second = 0
     for i in range(m0):
+        held[i] = 0
         if binding[i]:
             n_bind += 1
-            held[i] = True
+            held[i] = 1
         elif second[i]:
             n_second += 1
-            held[i] = True
-    N = np.eye(k)
+            held[i] = 1
+    N[:, :] = 0.0
+    for i in range(k):
+        N[i, i] = 1.0
     condition = 1.0
     if n_bind == m0:
-        N, _, _ = _gram_null_space(H, J0)
+        _gram_null_space_in(H, J0, N, rest)
         condition = full_condition
     elif n_bind > 0:
-        Ja = np.empty((n_bind, k))
+        Ja = block(work, o_rows, n_bind, k)
         ra = 0
         for i in range(m0):
             if lam[i] > 0.0:
                 Ja[ra] = J0[i]
                 ra += 1
-        Ga, condition, _, zero = _damped_gram(Ja, thr, lmax)
+        Ga, condition, _, zero = _damped_gram_in(Ja, thr, lmax, True, rest)
         if not zero:
-            N, _, _ = _gram_null_space(Ga, Ja)
+            _gram_null_space_in(Ga, Ja, N, tail(rest, n_bind * n_bind))
     if n_second > 0:
         if n_bind == 0 and n_second == m0:  # Jb = J0: its damped Gram matrix is H
-            N, K, L = _gram_null_space(H, J0)
-            u = (e0 - matvec(J0, y)).reshape((m0, 1))
-            solve_lower(L, u)
-            y = y + matvec(K.T.copy(), u.reshape(m0))
+            K, L = _gram_null_space_in(H, J0, N, rest)
+            _residual(e0, J0, y, u)
+            solve_lower(L, block(work, o_u, m0, 1))
+            z[:] = 0.0  # Kᵀ u
+            for i in range(m0):
+                f = u[i]
+                for c in range(k):
+                    z[c] += K[i, c] * f
+            for c in range(k):
+                y[c] = y[c] + z[c]
         else:
-            Jb = np.empty((n_second, k))
-            eb = np.empty(n_second)
+            Jsec = block(work, o_rows, n_second, k)
+            eb = vector(rest, 0, n_second)
             rb = 0
             for i in range(m0):
                 if second[i]:
-                    Jb[rb] = J0[i]
+                    Jsec[rb] = J0[i]
                     eb[rb] = e0[i]
                     rb += 1
             if n_bind == 0:  # N = I: no products with it
-                Pb, _, _ = damped_pinv(Jb, thr, lmax)
-                y = y + matvec(Pb, eb - matvec(Jb, y))
-                N = N - matmul(Pb, Jb)
+                Pb = block(rest, n_second, k, n_second)
+                ub = vector(rest, n_second + k * n_second, n_second)
+                damped_pinv_in(Jsec, thr, lmax, Pb, tail(rest, 2 * n_second + k * n_second))
+                matvec_into(Pb, _residual(eb, Jsec, y, ub), z)
+                for c in range(k):
+                    y[c] = y[c] + z[c]
+                matmul_into(Pb, Jsec, T)
+                for i in range(k):
+                    for j in range(k):
+                        N[i, j] = N[i, j] - T[i, j]
             else:
-                A = matmul(Jb, N)
-                Pb, _, _ = damped_pinv(A, thr, lmax)
-                y = y + matvec(N, matvec(Pb, eb - matvec(Jb, y)))
-                N = matmul(N, np.eye(k) - matmul(Pb, A))
-    reached = np.minimum(e0, matvec(J0, y))  # level 0b's compromise, at least alone inside
-    for i in range(m0):
+                N_next, _ = _project_level(Jsec, eb, y, N, thr, lmax, tail(rest, n_second))
+                N[:, :] = N_next
+    matvec_into(J0, y, reached)
+    for i in range(m0):  # level 0b's compromise, at least alone inside
+        reached[i] = min(e0[i], reached[i])
         if e0[i] > 0.0:
             reached[i] = max(reached[i], alone[i])
     if J1.shape[0] > 0:
-        A = matmul(J1, N)
-        P1, c1, _ = damped_pinv(A, thr, lmax)
-        y = y + matvec(N, matvec(P1, e1 - matvec(J1, y)))
-        N = matmul(N, np.eye(k) - matmul(P1, A))
+        N_next, c1 = _project_level(J1, e1, y, N, thr, lmax, rest)
+        N[:, :] = N_next
         condition = min(condition, c1)
     if J2.shape[0] > 0:
-        A = matmul(J2, N)
-        z, c2, projected = damped_solve(A, e2 - matvec(J2, y), thr, lmax)
-        y = y + matvec(N, z)
-        if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
+        m2 = J2.shape[0]
+        A = matmul_into(J2, N, block(rest, 0, m2, k))
+        r2 = _residual(e2, J2, y, vector(rest, m2 * k, m2))
+        c2, projected = damped_solve_in(A, r2, thr, lmax, z, tail(rest, m2 * k + m2))
+        _add_product(y, N, z, t)
+        if projected <= NULL_SPACE_EPS * _frobenius(J2):
             c2 = 0.0
         condition = min(condition, c2)
-    y = repaired(y, J0, G0, reached, J1, thr, lmax)
-    return y, condition, held
+    repaired_in(y, J0, G0, reached, J1, thr, lmax, y_out, rest)
+    return condition
 
 
 @njit(cache=True)
@@ -413,6 +632,15 @@ def collision_scale(cJ: np.ndarray, cb: np.ndarray, mc: int, dx: np.ndarray, s: 
         if rate < bound - LIMIT_TOL:
             s = max(0.0, s * bound / rate) if rate < 0 else 0.0
     return s
+
+
+@njit(cache=True)
+def solver_scratch_size(n: int, m1: int, m2: int, mc: int, n_sw: int) -> int:
+    """Floats of the scratch of :func:`solve_step_compiled` for ``n`` coordinates, ``m1``
+    strict rows, ``m2`` level-2 rows, ``mc`` collision rows and ``n_sw`` swivel limits."""
+    r1 = m1 + n_sw
+    own = 11 * n + n_sw + (2 * n + 2) * r1 + (n + 1) * m2 + (n + 8) * mc
+    return own + three_level_scratch_size(max(r1, m2, mc), n)
 
 
 @njit(cache=True)
@@ -445,79 +673,124 @@ def solve_step_compiled(
     cJ: np.ndarray,
     cb: np.ndarray,
     mc: int,
+    scratch: np.ndarray,
 ) -> tuple[float, int, float, int]:
     """One step (see :func:`redundancy.solver.solve_step`); writes Δx into ``dx``.
     ``preferred`` is the preferred step p of :mod:`.limit_avoidance` (zeros: none). ``cJ``,
-    ``cb``: the first ``mc`` rows are the collision inequalities J Δx ≥ b.
+    ``cb``: the first ``mc`` rows are the collision inequalities J Δx ≥ b. ``scratch``: room
+    for every temporary (1-D, C-contiguous, :func:`solver_scratch_size` floats; nothing in it
+    outlives the call).
     Returns (condition, iterations, velocity scale, collision rows at level 0)."""
     n = x.shape[0]
-    free = free_in.copy()
-    fixed = np.zeros(n)
-    lo_step = lower - x
-    hi_step = upper - x
-    box_lo = np.maximum(-max_step, np.minimum(lo_step, max_step))
-    box_hi = np.minimum(max_step, np.maximum(hi_step, -max_step))
     n_sw = sw_val.shape[0]
-    constrained = np.zeros(n_sw, dtype=np.bool_)
+    r1 = m1 + n_sw
+    W = scratch
+    free = flags(W, 0, n)
+    fixed = vector(W, n, n)
+    lo_step = vector(W, 2 * n, n)
+    hi_step = vector(W, 3 * n, n)
+    box_lo = vector(W, 4 * n, n)
+    box_hi = vector(W, 5 * n, n)
+    cols = flags(W, 6 * n, n)
+    scale = vector(W, 7 * n, n)
+    start = vector(W, 8 * n, n)
+    y = vector(W, 9 * n, n)
+    o = 11 * n
+    constrained = flags(W, o, n_sw)
+    o += n_sw
+    J1full = block(W, o, r1, n)
+    o += r1 * n
+    e1full = vector(W, o, r1)
+    o += r1
+    o_J1 = o
+    o += r1 * n
+    o_e1 = o
+    o += r1
+    o_J2 = o
+    o += m2 * n
+    o_e2 = o
+    o += m2
+    o_J0 = o
+    o += mc * n
+    in0 = flags(W, o, mc)
+    order0 = flags(W, o + mc, mc)  # level-0 rows in the order they joined
+    pinned = flags(W, o + 2 * mc, mc)  # ... held as equalities below the binding ones
+    bound = flags(W, o + 3 * mc, mc)
+    o_e0, o_pin0, o_held = o + 4 * mc, o + 5 * mc, o + 6 * mc
+    violated = flags(W, o + 7 * mc, mc)
+    rest = tail(W, o + 8 * mc)
+    fixed[:] = 0.0
+    for c in range(n):
+        free[c] = 1 if free_in[c] else 0
+        lo_step[c] = lower[c] - x[c]
+        hi_step[c] = upper[c] - x[c]
+        box_lo[c] = max(-max_step[c], min(lo_step[c], max_step[c]))
+        box_hi[c] = min(max_step[c], max(hi_step[c], -max_step[c]))
+    constrained[:] = 0
     extra = 0
-    J1full = np.zeros((m1 + n_sw, n))
-    e1full = np.zeros(m1 + n_sw)
+    J1full[:, :] = 0.0
+    e1full[:] = 0.0
     J1full[:m1] = sJ[:m1]
     e1full[:m1] = se[:m1]
     condition = 1.0
     iterations = 0
     dx[:] = 0.0
-    in0 = np.zeros(mc, dtype=np.bool_)
-    order0 = np.zeros(mc, dtype=np.int64)  # level-0 rows in the order they joined
-    pinned = np.zeros(mc, dtype=np.bool_)  # ... held as equalities below the binding ones
+    in0[:] = 0
+    order0[:] = 0
+    pinned[:] = 0
     m0 = 0
     for it in range(1, max_iterations + 1):
         iterations = it
-        cols = np.flatnonzero(free)
-        k = cols.shape[0]
+        k = 0
+        for c in range(n):
+            if free[c]:
+                cols[k] = c
+                k += 1
         rows1 = m1 + extra
-        scale = np.empty(k)
-        start = fixed.copy()  # locked steps, and the preferred step of the free coordinates
+        start[:] = fixed  # locked steps, and the preferred step of the free coordinates
         for c in range(k):
             scale[c] = 1.0 / np.sqrt(weights[cols[c]])
             if free_in[cols[c]]:
                 start[cols[c]] += preferred[cols[c]]
-        J1 = np.empty((rows1, k))
-        e1 = e1full[:rows1] - J1full[:rows1] @ start
-        J2 = np.empty((m2, k))
-        e2 = te[:m2] - tJ[:m2] @ start
-        for c in range(k):
-            col = cols[c]
-            for r in range(rows1):
-                J1[r, c] = J1full[r, col] * scale[c]
-            for r in range(m2):
-                J2[r, c] = tJ[r, col] * scale[c]
-        bound = np.zeros(mc, dtype=np.bool_)
+        J1 = block(W, o_J1, rows1, k)
+        e1 = _residual(e1full[:rows1], J1full[:rows1], start, vector(W, o_e1, rows1))
+        J2 = block(W, o_J2, m2, k)
+        e2 = _residual(te[:m2], tJ[:m2], start, vector(W, o_e2, m2))
+        for r in range(rows1):
+            for c in range(k):
+                J1[r, c] = J1full[r, cols[c]] * scale[c]
+        for r in range(m2):
+            for c in range(k):
+                J2[r, c] = tJ[r, cols[c]] * scale[c]
+        bound[:] = 0
+        yk = vector(y, 0, k)
         if k > 0 and m0 > 0:
-            J0 = np.empty((m0, k))
-            e0 = np.empty(m0)
-            pin0 = np.empty(m0, dtype=np.bool_)
+            J0 = block(W, o_J0, m0, k)
+            e0 = vector(W, o_e0, m0)
+            pin0 = flags(W, o_pin0, m0)
+            held = flags(W, o_held, m0)
             for r in range(m0):
                 row = order0[r]
                 e0[r] = cb[row] - np.dot(cJ[row], start)
                 pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
-            y, condition, held = _three_level(J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping)
+            condition = _three_level_in(
+                J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping, yk, held, rest
+            )
             for r in range(m0):
                 bound[order0[r]] = held[r]
         elif k > 0:
-            y, condition = _two_level(J1, e1, J2, e2, threshold, max_damping)
+            y2, condition = _two_level(J1, e1, J2, e2, threshold, max_damping)
+            yk[:] = y2
         else:
-            y = np.zeros(0)
             condition = 0.0
         dx[:] = start
         for c in range(k):
-            dx[cols[c]] += y[c] * scale[c]
+            dx[cols[c]] += yk[c] * scale[c]
         # collision rows the step violates join the set; the ones that bind the smallest
         # correction of the step in level 0's null space are pinned (see .step)
         nv = 0
-        violated = np.empty(mc, dtype=np.int64)
         for i in range(mc):
             if not bound[i] and not pinned[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
                 violated[nv] = i
@@ -526,10 +799,10 @@ def solve_step_compiled(
             for r in range(nv):
                 row = violated[r]
                 if not in0[row]:
-                    in0[row] = True
+                    in0[row] = 1
                     order0[m0] = row
                     m0 += 1
-                pinned[row] = True
+                pinned[row] = 1
             continue
         crossed = False
         for i in range(n_sw):
@@ -537,11 +810,11 @@ def solve_step_compiled(
                 continue
             predicted = sw_val[i] + np.dot(sw_jac[i], dx)
             if predicted > sw_hi[i] or predicted < sw_lo[i]:
-                bound = sw_hi[i] if predicted > sw_hi[i] else sw_lo[i]
+                limit = sw_hi[i] if predicted > sw_hi[i] else sw_lo[i]
                 J1full[m1 + extra] = sw_jac[i]
-                e1full[m1 + extra] = bound - sw_val[i]
+                e1full[m1 + extra] = limit - sw_val[i]
                 extra += 1
-                constrained[i] = True
+                constrained[i] = 1
                 crossed = True
         if crossed:
             continue
@@ -549,7 +822,7 @@ def solve_step_compiled(
         for c in range(n):
             if free[c] and (dx[c] < lo_step[c] - LIMIT_TOL or dx[c] > hi_step[c] + LIMIT_TOL):
                 fixed[c] = min(max(dx[c], box_lo[c]), box_hi[c])
-                free[c] = False
+                free[c] = 0
                 any_out = True
         if not any_out:
             break

@@ -3,7 +3,9 @@ matrices and products in plain loops.
 
 At the solver's sizes (≤ ~30 rows, 18 columns) a BLAS call with its allocation and dispatch
 costs more than the arithmetic, and LAPACK's solvers add workspace queries and checks; these
-loops run over contiguous rows and allocate only their results.
+loops run over contiguous rows. The ``*_into`` kernels write into arrays the caller gives (views
+of the solver's scratch, :func:`block`/:func:`vector`/:func:`flags`: no allocation, no reference
+count); the others allocate their results (for the tests and the IK).
 """
 
 from __future__ import annotations
@@ -14,9 +16,18 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .._views import borrowed
 
 __all__ = [
+    "block",
     "cholesky",
+    "cholesky_into",
+    "cholesky_solve_into",
+    "flags",
+    "gram_into",
+    "matmul_into",
+    "matvec_into",
+    "vector",
     "cholesky_solve",
     "factor_into",
     "gram",
@@ -26,7 +37,44 @@ __all__ = [
     "solve_lower",
     "solve_spd",
     "solve_upper",
+    "tail",
 ]
+
+
+@njit(cache=True)
+def _check(W: np.ndarray, end: int) -> None:
+    if end > W.shape[0]:
+        raise IndexError("solver scratch too small")
+
+
+@njit(cache=True)
+def block(W: np.ndarray, o: int, m: int, k: int) -> np.ndarray:
+    """An m × k view of the scratch ``W`` (1-D, C-contiguous) from float ``o`` on, without a
+    reference count (:func:`redundancy._views.borrowed`: only inside the call that owns ``W``);
+    bounds checked."""
+    _check(W, o + m * k)
+    return borrowed(W, o, (m, k))
+
+
+@njit(cache=True)
+def vector(W: np.ndarray, o: int, m: int) -> np.ndarray:
+    """A vector of m floats of the scratch ``W`` from ``o`` on (as :func:`block`)."""
+    _check(W, o + m)
+    return borrowed(W, o, (m,))
+
+
+@njit(cache=True)
+def tail(W: np.ndarray, o: int) -> np.ndarray:
+    """The scratch ``W`` from float ``o`` on (as :func:`block`): the room a callee may use."""
+    _check(W, o)
+    return borrowed(W, o, (W.shape[0] - o,))
+
+
+@njit(cache=True)
+def flags(W: np.ndarray, o: int, m: int) -> np.ndarray:
+    """m 64-bit integers (flags or indices) in the floats ``o`` … ``o + m`` of ``W``."""
+    _check(W, o + m)
+    return borrowed(W.view(np.int64), o, (m,))
 
 
 @njit(cache=True)
@@ -47,12 +95,22 @@ def factor_into(A: np.ndarray, p: int, L: np.ndarray) -> None:
 
 
 @njit(cache=True)
+def cholesky_into(A: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """L (m × m, lower triangular, upper triangle zeroed) with A = L Lᵀ for a symmetric
+    positive-definite A; returns ``L``."""
+    m = A.shape[0]
+    for i in range(m):
+        for j in range(i + 1, m):
+            L[i, j] = 0.0
+    factor_into(A, m, L)
+    return L
+
+
+@njit(cache=True)
 def cholesky(A: np.ndarray) -> np.ndarray:
     """L (lower triangular) with A = L Lᵀ for a symmetric positive-definite A (m × m)."""
     m = A.shape[0]
-    L = np.zeros((m, m))
-    factor_into(A, m, L)
-    return L
+    return cholesky_into(A, np.empty((m, m)))
 
 
 @njit(cache=True)
@@ -98,6 +156,15 @@ def cholesky_solve(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def cholesky_solve_into(A: np.ndarray, X: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """X ← A⁻¹ X in place (:func:`cholesky_solve`, the factor into ``L``, m × m); returns X."""
+    cholesky_into(A, L)
+    solve_lower(L, X)
+    solve_upper(L, X)
+    return X
+
+
+@njit(cache=True)
 def nonzero_columns(J: np.ndarray) -> int:
     """The number of columns of ``J`` with a nonzero entry (an upper bound of its rank)."""
     m, k = J.shape
@@ -116,8 +183,17 @@ def gram(J: np.ndarray) -> np.ndarray:
     the columns in order, the innermost loop over independent entries (a row of the lower
     triangle, from a contiguous Jᵀ), not along one entry's chain of dependent additions."""
     m, k = J.shape
-    JT = J.T.copy()
-    A = np.zeros((m, m))
+    return gram_into(J, np.empty((m, m)), np.empty((k, m)))
+
+
+@njit(cache=True)
+def gram_into(J: np.ndarray, A: np.ndarray, JT: np.ndarray) -> np.ndarray:
+    """:func:`gram` into ``A`` (m × m), with ``JT`` (k × m) for Jᵀ; returns ``A``."""
+    m, k = J.shape
+    for c in range(k):
+        for i in range(m):
+            JT[c, i] = J[i, c]
+    A[:, :] = 0.0
     for i in range(m):
         for c in range(k):
             f = J[i, c]
@@ -151,9 +227,15 @@ def solve_spd(A: np.ndarray, b: np.ndarray, p: int, L: np.ndarray, x: np.ndarray
 def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """A B (m × r, r × c) in loops over contiguous rows: at these sizes (≤ 18 × 18) a BLAS
     call with its allocation costs more than the products."""
+    return matmul_into(A, B, np.empty((A.shape[0], B.shape[1])))
+
+
+@njit(cache=True)
+def matmul_into(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """:func:`matmul` into ``out`` (m × c, not ``A`` nor ``B``); returns ``out``."""
     m, r = A.shape
     c = B.shape[1]
-    out = np.zeros((m, c))
+    out[:, :] = 0.0
     for i in range(m):
         for k in range(r):
             f = A[i, k]
@@ -166,8 +248,14 @@ def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """A x (m × r, r), in loops (each entry summed in order; the innermost loop over the
     independent entries)."""
+    return matvec_into(A, x, np.empty(A.shape[0]))
+
+
+@njit(cache=True)
+def matvec_into(A: np.ndarray, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """:func:`matvec` into ``out`` (m, not ``x``); returns ``out``."""
     m, r = A.shape
-    out = np.zeros(m)
+    out[:] = 0.0
     for k in range(r):
         f = x[k]
         for i in range(m):

@@ -27,10 +27,14 @@ import numpy as np
 from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
+from .dense import block, vector
 
 __all__ = [
+    "eigen_scratch_size",
     "extreme_eigenvalues",
+    "extreme_eigenvalues_in",
     "largest_eigenvalue",
+    "largest_eigenvalue_in",
     "lowest_eigenvalue",
     "tridiagonal_eigenvalues",
 ]
@@ -140,15 +144,24 @@ def tridiagonal_eigenvalues(d: np.ndarray, e: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def _tridiagonal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def eigen_scratch_size(m: int) -> int:
+    """Floats of the scratch of :func:`extreme_eigenvalues_in` for an m × m matrix."""
+    return m * m + 5 * m
+
+
+@njit(cache=True)
+def _tridiagonal(A: np.ndarray, work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Diagonal d and sub-diagonal e (``e[i]`` couples rows i − 1 and i, ``e[0]`` = 0) of a
-    symmetric tridiagonal matrix similar to ``A`` (m ≥ 1; lower triangle read), by Householder."""
+    symmetric tridiagonal matrix similar to ``A`` (m ≥ 1; lower triangle read), by Householder;
+    in ``work`` (:func:`eigen_scratch_size`), with room for e² after them (returned third)."""
     m = A.shape[0]
-    W = A.copy()
-    d = np.empty(m)
-    e = np.zeros(m)
-    v = np.empty(m)
-    p = np.empty(m)
+    W = block(work, 0, m, m)
+    W[:, :] = A
+    d = vector(work, m * m, m)
+    e = vector(work, m * m + m, m)
+    e[:] = 0.0
+    v = vector(work, m * m + 2 * m, m)
+    p = vector(work, m * m + 3 * m, m)
     for k in range(m - 2):  # Householder: zero column k below its sub-diagonal
         scale = 0.0
         for i in range(k + 1, m):
@@ -191,14 +204,13 @@ def _tridiagonal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d[i] = W[i, i]
     if m >= 2:
         e[m - 1] = W[m - 1, m - 2]
-    return d, e
+    return d, e, vector(work, m * m + 4 * m, m)
 
 
 @njit(cache=True)
-def _gershgorin(d: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, float, float]:
-    """e², and the Gershgorin bounds (lo, hi) of the tridiagonal (d, e)."""
+def _gershgorin(d: np.ndarray, e: np.ndarray, e2: np.ndarray) -> tuple[float, float]:
+    """e² (into ``e2``), and the Gershgorin bounds (lo, hi) of the tridiagonal (d, e)."""
     m = d.shape[0]
-    e2 = np.empty(m)
     lo = np.inf
     hi = -np.inf
     for i in range(m):
@@ -206,7 +218,7 @@ def _gershgorin(d: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, float, float]
         radius = (abs(e[i]) if i > 0 else 0.0) + (abs(e[i + 1]) if i + 1 < m else 0.0)
         lo = min(lo, d[i] - radius)
         hi = max(hi, d[i] + radius)
-    return e2, lo, hi
+    return lo, hi
 
 
 @njit(cache=True)
@@ -216,11 +228,17 @@ def extreme_eigenvalues(A: np.ndarray, semidefinite: bool = False) -> tuple[floa
     to be positive semidefinite (a Gram matrix), so the smallest eigenvalue's iteration starts
     at max(Gershgorin bound, 0) — next to a small eigenvalue instead of far left of it (a
     pivot of T − 0·I that is not positive means λ_min ≤ 0 by rounding: 0 is returned)."""
+    return extreme_eigenvalues_in(A, semidefinite, np.empty(eigen_scratch_size(A.shape[0])))
+
+
+@njit(cache=True)
+def extreme_eigenvalues_in(A: np.ndarray, semidefinite: bool, work: np.ndarray) -> tuple[float, float]:
+    """:func:`extreme_eigenvalues` in the scratch ``work`` (:func:`eigen_scratch_size`)."""
     m = A.shape[0]
     if m == 0:
         return 0.0, 0.0
-    d, e = _tridiagonal(A)
-    e2, lo, hi = _gershgorin(d, e)
+    d, e, e2 = _tridiagonal(A, work)
+    lo, hi = _gershgorin(d, e, e2)
     scale = max(abs(lo), abs(hi))
     start = max(lo, 0.0) if semidefinite else lo
     low, ok_low = lowest_eigenvalue(d, e2, 1.0, start, scale)
@@ -242,11 +260,17 @@ def extreme_eigenvalues(A: np.ndarray, semidefinite: bool = False) -> tuple[floa
 def largest_eigenvalue(A: np.ndarray) -> float:
     """The largest eigenvalue of the symmetric matrix ``A`` (as :func:`extreme_eigenvalues`,
     without the smallest one: for a Gram matrix known to be singular); 0 for m = 0."""
+    return largest_eigenvalue_in(A, np.empty(eigen_scratch_size(A.shape[0])))
+
+
+@njit(cache=True)
+def largest_eigenvalue_in(A: np.ndarray, work: np.ndarray) -> float:
+    """:func:`largest_eigenvalue` in the scratch ``work`` (:func:`eigen_scratch_size`)."""
     m = A.shape[0]
     if m == 0:
         return 0.0
-    d, e = _tridiagonal(A)
-    e2, lo, hi = _gershgorin(d, e)
+    d, e, e2 = _tridiagonal(A, work)
+    lo, hi = _gershgorin(d, e, e2)
     high, ok = lowest_eigenvalue(d, e2, -1.0, -hi, max(abs(lo), abs(hi)))
     if ok:
         return -high
