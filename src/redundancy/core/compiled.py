@@ -168,6 +168,11 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
     update_kinematics(x_virtual, K, B)
     cJ, cb, mc = collision_constraints(K, B, Col, dt, Z, o)
     o += Col[12].shape[0] * (n + 1)
+    free_d = borrowed(Z.view(np.int64), o, (n,))  # the differential base's bounds
+    lower_d = borrowed(Z, o + n, (n,))
+    upper_d = borrowed(Z, o + 2 * n, (n,))
+    sw_use = borrowed(Z.view(np.int64), o + 3 * n, (n_arms,))
+    o += 3 * n + n_arms
     solver_scratch = borrowed(Z, o, (Z.shape[0] - o,))  # the rest (solver_scratch_size)
     for i in range(n):
         x[i] = x_virtual[active[i]]
@@ -267,13 +272,13 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
     sw_val[:] = 0.0
     sw_lo[:] = 0.0
     sw_hi[:] = 0.0
-    sw_use = np.zeros(n_arms, dtype=np.bool_)
+    sw_use[:] = 0
     any_limit = False
     for a in range(n_arms):
         if sw_on[a]:
             any_limit = True
             if psidef[a]:
-                sw_use[a] = True
+                sw_use[a] = 1
                 sw_val[a] = psi[a]
                 sw_lo[a] = sw_lo_true[a] + margin
                 sw_hi[a] = sw_hi_true[a] - margin
@@ -286,7 +291,10 @@ def compiled_cycle(q_port, xyzr, redun, has_redun, K, B, C, S, plan, par, out, C
         drive_columns(tJ, m2, cx, cy, x[ct])
         drive_columns(psiJ_s, n_arms, cx, cy, x[ct])
         drive_columns(cJ, mc, cx, cy, x[ct])
-        free_s, lower_s, upper_s = free.copy(), lower.copy(), upper.copy()
+        free_d[:] = free
+        lower_d[:] = lower
+        upper_d[:] = upper
+        free_s, lower_s, upper_s = free_d, lower_d, upper_d
         free_s[cy] = 0
         lower_s[cx] = lower_s[cy] = -np.inf
         upper_s[cx] = upper_s[cy] = np.inf

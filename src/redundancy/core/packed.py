@@ -52,7 +52,8 @@ def scratch_size(n_slots: int, n: int, n_arms: int, n_coord: int, n_rows: int) -
     n_task = 7 * n_arms + n_coord
     return (
         3 * n_slots + 3 * n + 6 * n_arms * (n + 1) + n_task * (n + 1) + n_arms * (n + 3) + 34
-        + n_rows * (n + 1) + solver_scratch_size(n, 6 * n_arms, n_task, n_rows, n_arms)
+        + n_rows * (n + 1) + 3 * n + n_arms
+        + solver_scratch_size(n, 6 * n_arms, n_task, n_rows, n_arms)
     )  # fmt: skip
 
 

@@ -190,26 +190,47 @@ def damped_solve_in(
 
 
 @njit(cache=True)
-def _two_level(
-    J1: np.ndarray, e1: np.ndarray, J2: np.ndarray, e2: np.ndarray, thr: float, lmax: float
-) -> tuple[np.ndarray, float]:
+def _two_level_in(
+    J1: np.ndarray,
+    e1: np.ndarray,
+    J2: np.ndarray,
+    e2: np.ndarray,
+    thr: float,
+    lmax: float,
+    y: np.ndarray,
+    work: np.ndarray,
+) -> float:
+    """Levels 1 and 2 without a level 0: y (k) into ``y``, N = I − J₁^# J₁ for level 2;
+    returns the condition. Every temporary in ``work``."""
     k = J1.shape[1]
-    if J1.shape[0] == 0:  # one level: no projection needed
-        if J2.shape[0] == 0:
-            return np.zeros(k), 1.0
-        y2, c2, _ = damped_solve(J2, e2, thr, lmax)
-        return y2, c2
-    P1, condition, _ = damped_pinv(J1, thr, lmax)
-    y = P1 @ e1
-    if J2.shape[0] > 0:
-        N = np.eye(k) - P1 @ J1
-        J2N = J2 @ N
-        z, c2, projected = damped_solve(J2N, e2 - J2 @ y, thr, lmax)
-        y = y + N @ z
-        if projected <= NULL_SPACE_EPS * np.linalg.norm(J2):
+    m1, m2 = J1.shape[0], J2.shape[0]
+    if m1 == 0:  # one level: no projection needed
+        if m2 == 0:
+            y[:] = 0.0
+            return 1.0
+        c2, _ = damped_solve_in(J2, e2, thr, lmax, y, work)
+        return c2
+    P1 = block(work, 0, k, m1)
+    o = k * m1
+    condition, _ = damped_pinv_in(J1, thr, lmax, P1, tail(work, o))
+    matvec_into(P1, e1, y)
+    if m2 > 0:
+        N = matmul_into(P1, J1, block(work, o, k, k))
+        o += k * k
+        for i in range(k):
+            for j in range(k):
+                N[i, j] = (1.0 if i == j else 0.0) - N[i, j]
+        A = matmul_into(J2, N, block(work, o, m2, k))
+        o += m2 * k
+        r2 = _residual(e2, J2, y, vector(work, o, m2))
+        z = vector(work, o + m2, k)
+        t = vector(work, o + m2 + k, k)
+        c2, projected = damped_solve_in(A, r2, thr, lmax, z, tail(work, o + m2 + 2 * k))
+        _add_product(y, N, z, t)
+        if projected <= NULL_SPACE_EPS * _frobenius(J2):
             c2 = 0.0
         condition = min(condition, c2)
-    return y, condition
+    return condition
 
 
 @njit(cache=True)
@@ -781,8 +802,7 @@ def solve_step_compiled(
             for r in range(m0):
                 bound[order0[r]] = held[r]
         elif k > 0:
-            y2, condition = _two_level(J1, e1, J2, e2, threshold, max_damping)
-            yk[:] = y2
+            condition = _two_level_in(J1, e1, J2, e2, threshold, max_damping, yk, rest)
         else:
             condition = 0.0
         dx[:] = start

@@ -232,7 +232,9 @@ def extreme_eigenvalues(A: np.ndarray, semidefinite: bool = False) -> tuple[floa
 
 
 @njit(cache=True)
-def extreme_eigenvalues_in(A: np.ndarray, semidefinite: bool, work: np.ndarray) -> tuple[float, float]:
+def extreme_eigenvalues_in(
+    A: np.ndarray, semidefinite: bool, work: np.ndarray
+) -> tuple[float, float]:
     """:func:`extreme_eigenvalues` in the scratch ``work`` (:func:`eigen_scratch_size`)."""
     m = A.shape[0]
     if m == 0:
