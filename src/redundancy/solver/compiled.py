@@ -645,10 +645,19 @@ def _three_level_in(
 
 
 @njit(cache=True)
+def row_dot(A: np.ndarray, i: int, x: np.ndarray) -> float:
+    """A[i] · x in a loop (a BLAS ``ddot`` call costs more than these ≤ 18 products)."""
+    v = 0.0
+    for c in range(x.shape[0]):
+        v += A[i, c] * x[c]
+    return v
+
+
+@njit(cache=True)
 def collision_scale(cJ: np.ndarray, cb: np.ndarray, mc: int, dx: np.ndarray, s: float) -> float:
     """The largest factor ≤ ``s`` with factor · J Δx ≥ min(b, 0) for every collision row."""
     for i in range(mc):
-        rate = np.dot(cJ[i], dx) * s
+        rate = row_dot(cJ, i, dx) * s
         bound = min(cb[i], 0.0)
         if rate < bound - LIMIT_TOL:
             s = max(0.0, s * bound / rate) if rate < 0 else 0.0
@@ -792,7 +801,7 @@ def solve_step_compiled(
             held = flags(W, o_held, m0)
             for r in range(m0):
                 row = order0[r]
-                e0[r] = cb[row] - np.dot(cJ[row], start)
+                e0[r] = cb[row] - row_dot(cJ, row, start)
                 pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
@@ -812,7 +821,7 @@ def solve_step_compiled(
         # correction of the step in level 0's null space are pinned (see .step)
         nv = 0
         for i in range(mc):
-            if not bound[i] and not pinned[i] and np.dot(cJ[i], dx) < cb[i] - LIMIT_TOL:
+            if not bound[i] and not pinned[i] and row_dot(cJ, i, dx) < cb[i] - LIMIT_TOL:
                 violated[nv] = i
                 nv += 1
         if nv > 0:
@@ -828,7 +837,7 @@ def solve_step_compiled(
         for i in range(n_sw):
             if not sw_on[i] or constrained[i]:
                 continue
-            predicted = sw_val[i] + np.dot(sw_jac[i], dx)
+            predicted = sw_val[i] + row_dot(sw_jac, i, dx)
             if predicted > sw_hi[i] or predicted < sw_lo[i]:
                 limit = sw_hi[i] if predicted > sw_hi[i] else sw_lo[i]
                 J1full[m1 + extra] = sw_jac[i]
