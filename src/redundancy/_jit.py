@@ -27,6 +27,8 @@ KERNEL_FILES = (
     "core/escape_path.py",
     "core/lead.py",
     "solver/compiled.py",
+    "solver/damped_ls.py",
+    "solver/level_zero.py",
     "solver/dense.py",
     "solver/eigen.py",
     "solver/differential.py",
