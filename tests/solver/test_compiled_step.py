@@ -7,7 +7,12 @@ import numpy as np
 import pytest
 
 from redundancy.solver import Damping, StepProblem, StepResult, solve_step
-from redundancy.solver.compiled import _damped_gram, solve_step_compiled, solver_scratch_size
+from redundancy.solver.compiled import (
+    LEVEL0_ROOM,
+    _damped_gram,
+    solve_step_compiled,
+    solver_scratch_size,
+)
 from redundancy.solver.damping import damped_inverse
 
 from .test_step import DAMPING, N, problem
@@ -94,3 +99,23 @@ def test_a_stack_with_fewer_nonzero_columns_than_rows_has_sigma_min_zero() -> No
     A, condition, sigma_max, zero = _damped_gram(J, DAMPING.threshold, DAMPING.max_damping, False)
     assert (condition, sigma_max, zero) == (0.0, 0.0, False)
     np.testing.assert_allclose(A, J @ J.T + DAMPING.max_damping**2 * np.eye(6), atol=1e-15)
+
+
+def test_more_level_0_rows_than_the_scratch_has_room_for() -> None:
+    """Every one of 40 collision rows joins level 0 (b > 0: Δx = 0 violates them), more than
+    the scratch's room (LEVEL0_ROOM · n = 36): the step takes its level-0 scratch from the
+    heap and agrees with the reference."""
+    rng = np.random.default_rng(7)
+    mc = 40
+    assert mc > LEVEL0_ROOM * N
+    used = 0
+    for _ in range(10):
+        cJ = rng.normal(size=(mc, N))
+        cb = rng.uniform(0.0005, 0.002, mc)
+        p = problem(rng, collision_J=cJ, collision_b=cb)
+        ref = solve_step(p, DAMPING)
+        fast = compiled(p, DAMPING)
+        np.testing.assert_allclose(fast.dx, ref.dx, atol=1e-9)
+        assert fast.collision_active == ref.collision_active
+        used += fast.collision_active > LEVEL0_ROOM * N
+    assert used >= 5

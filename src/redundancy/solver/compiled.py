@@ -31,6 +31,11 @@ from .level_zero import LIMIT_TOL, NULL_SPACE_EPS, _three_level_in, three_level_
 
 _cholesky_solve = cholesky_solve  # the name the IK kernel imports
 
+LEVEL0_ROOM = 2
+"""The scratch's room for level-0 rows, per coordinate: the level-0 temporaries grow with the
+square of its rows, and the collision row buffer has one row per pair (hundreds); a step
+rarely holds more rows at level 0 than it has coordinates (SmartPal5 hands-together: 15 of 18)."""
+
 __all__ = [
     "_damped_gram",
     "damped_pinv",
@@ -107,10 +112,12 @@ def collision_scale(cJ: np.ndarray, cb: np.ndarray, mc: int, dx: np.ndarray, s: 
 @njit(cache=True)
 def solver_scratch_size(n: int, m1: int, m2: int, mc: int, n_sw: int) -> int:
     """Floats of the scratch of :func:`solve_step_compiled` for ``n`` coordinates, ``m1``
-    strict rows, ``m2`` level-2 rows, ``mc`` collision rows and ``n_sw`` swivel limits."""
+    strict rows, ``m2`` level-2 rows, ``mc`` collision rows and ``n_sw`` swivel limits: room
+    for up to :data:`LEVEL0_ROOM` · n rows at level 0 (a step with more takes its level-0
+    scratch from the heap)."""
     r1 = m1 + n_sw
     own = 11 * n + n_sw + (2 * n + 2) * r1 + (n + 1) * m2 + (n + 8) * mc
-    return own + three_level_scratch_size(max(r1, m2, mc), n)
+    return own + three_level_scratch_size(max(r1, m2, min(mc, LEVEL0_ROOM * n)), n)
 
 
 @njit(cache=True)
@@ -245,8 +252,12 @@ def solve_step_compiled(
                 pin0[r] = pinned[row]
                 for c in range(k):
                     J0[r, c] = cJ[row, cols[c]] * scale[c]
+            work = rest
+            need = three_level_scratch_size(max(rows1, m2, m0), k)
+            if rest.shape[0] < need:  # more level-0 rows than the scratch has room for
+                work = np.empty(need)
             condition = _three_level_in(
-                J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping, yk, held, rest
+                J0, e0, pin0, J1, e1, J2, e2, threshold, max_damping, yk, held, work
             )
             for r in range(m0):
                 bound[order0[r]] = held[r]
