@@ -27,7 +27,8 @@ from .damped_ls import (
     damped_solve_in,
 )
 from .dense import block, cholesky_solve, flags, matmul_into, matvec_into, tail, vector
-from .level_zero import LIMIT_TOL, NULL_SPACE_EPS, _three_level_in, three_level_scratch_size
+from .level_zero import _three_level_in, three_level_scratch_size
+from .step import LIMIT_TOL, NULL_SPACE_EPS
 
 _cholesky_solve = cholesky_solve  # the name the IK kernel imports
 

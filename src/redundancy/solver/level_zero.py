@@ -33,14 +33,9 @@ from .dense import (
     tail,
     vector,
 )
+from .step import DUAL_TOL, LIMIT_TOL, NULL_SPACE_EPS, REPAIR_REG, REPAIR_RHO  # one declaration
 
 __all__ = ["dual_multipliers", "dual_multipliers_in", "three_level_scratch_size"]
-
-LIMIT_TOL = 1e-12
-NULL_SPACE_EPS = 1e-9  # as in .step
-DUAL_TOL = 1e-15  # as in .step
-REPAIR_RHO = 1e-8  # as in .step
-REPAIR_REG = 1e-9  # as in .step
 
 
 @njit(cache=True)
