@@ -39,6 +39,17 @@ def compiled(p: StepProblem, damping: Damping, max_iterations: int = 8) -> StepR
     return StepResult(dx, condition, iterations, np.zeros(n, dtype=bool), scale, active)
 
 
+def _agree(p: StepProblem) -> tuple[StepResult, StepResult]:
+    """The reference and compiled steps of ``p``, checked to give the same step, iterations
+    and active collision rows."""
+    ref = solve_step(p, DAMPING)
+    fast = compiled(p, DAMPING)
+    np.testing.assert_allclose(fast.dx, ref.dx, atol=1e-9)
+    assert fast.iterations == ref.iterations
+    assert fast.collision_active == ref.collision_active
+    return ref, fast
+
+
 @pytest.mark.parametrize("roomy", [True, False])
 def test_compiled_and_reference_agree(roomy: bool) -> None:
     rng = np.random.default_rng(20 + roomy)
@@ -50,11 +61,7 @@ def test_compiled_and_reference_agree(roomy: bool) -> None:
         p.preferred = rng.normal(size=N) * 1e-3
         if not roomy:
             p.task_e = p.task_e * 20.0
-        ref = solve_step(p, DAMPING)
-        fast = compiled(p, DAMPING)
-        np.testing.assert_allclose(fast.dx, ref.dx, atol=1e-9)
-        assert fast.iterations == ref.iterations
-        assert fast.collision_active == ref.collision_active
+        ref, fast = _agree(p)
         assert fast.scale == pytest.approx(ref.scale, abs=1e-12)
 
 
@@ -76,11 +83,7 @@ def test_agree_on_a_level_0_of_more_rows_than_nonzero_columns(strict: int) -> No
         cb = rng.uniform(-0.004, 0.001 if trial % 2 else -0.001, mc)
         p = problem(rng, m1=strict, m2=12, collision_J=cJ, collision_b=cb)
         p.task_e = p.task_e * 10.0
-        ref = solve_step(p, DAMPING)
-        fast = compiled(p, DAMPING)
-        np.testing.assert_allclose(fast.dx, ref.dx, atol=1e-9)
-        assert fast.iterations == ref.iterations
-        assert fast.collision_active == ref.collision_active
+        ref, _ = _agree(p)
         used += ref.collision_active >= 9  # more level-0 rows than nonzero columns
     assert used >= 10
 

@@ -30,7 +30,7 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the cache folder: import before any kernel is defined)
 from ..kinematics.kernels import log3, update_kinematics
-from ..solver.compiled import _cholesky_solve
+from ..solver.dense import cholesky_solve
 
 __all__ = ["descend"]
 
@@ -164,7 +164,7 @@ def descend(  # type: ignore[no-untyped-def]
             A = Jk @ Jk.T
             for rr in range(m):
                 A[rr, rr] += lam
-            z = _cholesky_solve(A, e[:m].copy().reshape((m, 1)))
+            z = cholesky_solve(A, e[:m].copy().reshape((m, 1)))
             step = z.reshape(m) @ Jk
             dx[:] = 0.0
             blocked = False

@@ -21,16 +21,12 @@ from .damped_ls import (
     _damped_gram,
     _frobenius,
     _residual,
-    damped_pinv,
     damped_pinv_in,
-    damped_solve,
     damped_solve_in,
 )
-from .dense import block, cholesky_solve, flags, matmul_into, matvec_into, tail, vector
+from .dense import block, flags, matmul_into, matvec_into, tail, vector
 from .level_zero import _three_level_in, three_level_scratch_size
 from .step import LIMIT_TOL, NULL_SPACE_EPS
-
-_cholesky_solve = cholesky_solve  # the name the IK kernel imports
 
 LEVEL0_ROOM = 2
 """The scratch's room for level-0 rows, per coordinate: the level-0 temporaries grow with the
@@ -39,8 +35,6 @@ rarely holds more rows at level 0 than it has coordinates (SmartPal5 hands-toget
 
 __all__ = [
     "_damped_gram",
-    "damped_pinv",
-    "damped_solve",
     "solve_step_compiled",
     "solver_scratch_size",
 ]

@@ -4,8 +4,7 @@ through its Cholesky factor, and one level solved in the null space of the ones 
 
 The ``*_in`` kernels take every temporary from a scratch the caller gives
 (:func:`damped_scratch_size` floats, views by :func:`.dense.block`: no allocation, no
-reference count); :func:`damped_pinv`, :func:`damped_solve` and :func:`_damped_gram` allocate
-it (tests).
+reference count); :func:`_damped_gram` allocates it (tests).
 """
 
 from __future__ import annotations
@@ -30,10 +29,8 @@ from .dense import (
 from .eigen import extreme_eigenvalues_in, largest_eigenvalue_in
 
 __all__ = [
-    "damped_pinv",
     "damped_pinv_in",
     "damped_scratch_size",
-    "damped_solve",
     "damped_solve_in",
 ]
 
@@ -108,28 +105,15 @@ def _damped_in(
 
 
 @njit(cache=True)
-def damped_pinv(
-    J: np.ndarray, threshold: float, max_damping: float
-) -> tuple[np.ndarray, float, float]:
-    """Damped pseudo-inverse (k × m) of ``J`` (m × k), σ_min/σ_max and σ_max (see
-    :mod:`.damping`).
+def damped_pinv_in(
+    J: np.ndarray, threshold: float, max_damping: float, P: np.ndarray, work: np.ndarray
+) -> tuple[float, float]:
+    """The damped pseudo-inverse (k × m) of ``J`` (m × k) into ``P``, in the scratch ``work``
+    (:func:`damped_scratch_size`). Returns σ_min/σ_max and σ_max (see :mod:`.damping`).
 
     J^# = Jᵀ (J Jᵀ + λ² I)⁻¹ with σᵢ² the eigenvalues of J Jᵀ: the same matrix as
     V diag(σ/(σ² + λ²)) Uᵀ from an SVD (λ² = 0 only when σ_min ≥ ε > 0, i.e. J has full row
     rank, so the Gram matrix is positive definite), at a fraction of an SVD's cost."""
-    m, k = J.shape
-    P = np.empty((k, m))
-    work = np.empty(damped_scratch_size(m, k))
-    condition, sigma_max = damped_pinv_in(J, threshold, max_damping, P, work)
-    return P, condition, sigma_max
-
-
-@njit(cache=True)
-def damped_pinv_in(
-    J: np.ndarray, threshold: float, max_damping: float, P: np.ndarray, work: np.ndarray
-) -> tuple[float, float]:
-    """:func:`damped_pinv` into ``P`` (k × m), in the scratch ``work``
-    (:func:`damped_scratch_size`). Returns σ_min/σ_max and σ_max."""
     m, k = J.shape
     A, condition, sigma_max, zero = _damped_gram_in(J, threshold, max_damping, True, work)
     if zero:
@@ -145,18 +129,6 @@ def damped_pinv_in(
 
 
 @njit(cache=True)
-def damped_solve(
-    J: np.ndarray, e: np.ndarray, threshold: float, max_damping: float
-) -> tuple[np.ndarray, float, float]:
-    """J^# e without forming J^# (see :func:`damped_pinv`)."""
-    m, k = J.shape
-    y = np.empty(k)
-    work = np.empty(damped_scratch_size(m, k))
-    condition, sigma_max = damped_solve_in(J, e, threshold, max_damping, y, work)
-    return y, condition, sigma_max
-
-
-@njit(cache=True)
 def damped_solve_in(
     J: np.ndarray,
     e: np.ndarray,
@@ -165,8 +137,9 @@ def damped_solve_in(
     y: np.ndarray,
     work: np.ndarray,
 ) -> tuple[float, float]:
-    """:func:`damped_solve` into ``y`` (k), in the scratch ``work``
-    (:func:`damped_scratch_size`). Returns σ_min/σ_max and σ_max."""
+    """J^# e (the damped least-squares step, without forming J^#; see :func:`damped_pinv_in`)
+    into ``y`` (k), in the scratch ``work`` (:func:`damped_scratch_size`). Returns σ_min/σ_max
+    and σ_max."""
     A, condition, sigma_max, zero = _damped_gram_in(J, threshold, max_damping, True, work)
     y[:] = 0.0
     if zero:
